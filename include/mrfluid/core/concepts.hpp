@@ -1,0 +1,110 @@
+#pragma once
+/// \file concepts.hpp
+/// The force-policy concepts. docs/concepts.md gives them as tables of valid expressions.
+///
+/// A policy is a small class; it provides one or more of these capabilities, and the integrator
+/// calls exactly the ones it provides (a missing capability costs nothing):
+///
+/// | capability        | expression (p: const P&, q: P&)                  | returns        |
+/// |-------------------|--------------------------------------------------|----------------|
+/// | pair force        | `p.interaction_gap(particles)` and               | double [m]     |
+/// |                   | `p.pair_force(kinematics, ctx)` or, with a       | PairResult     |
+/// |                   | `P::pair_state_type`, `p.pair_force(k, state, ctx)` |             |
+/// | body force        | `p.body_force(particles, i, ctx)` or, with a     | BodyResult     |
+/// |                   | `P::particle_state_type`, `p.body_force(particles, i, state, ctx)` | |
+/// | field force       | `q.compute_field(particles, domain, ctx, out)`   | void           |
+/// | linear drag       | `p.linear_drag(particles, i, ctx)`               | LinearDrag     |
+/// | added mass        | `p.added_mass(particles, i)`                     | double [kg]    |
+/// | stability limit   | `p.max_time_step(particles)`                     | double [s]     |
+/// | end of step       | `q.end_step(particles, ctx)`                     | void           |
+/// | time scale        | `P::time_scale`                                  | TimeScale      |
+/// | checkpoint        | `p.save(out)`, `q.load(in)`                      | void           |
+
+#include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/particles.hpp"
+#include "mrfluid/core/serialization.hpp"
+
+#include <concepts>
+#include <type_traits>
+
+namespace mrfluid {
+
+template <class P>
+concept HasPairState = requires { typename P::pair_state_type; };
+
+template <class P>
+concept HasParticleState = requires { typename P::particle_state_type; };
+
+/// Short-range pair law. Per-pair state (contact history) is default-constructed when a pair
+/// first enters the neighbour list, kept by the pair of ids across rebuilds, and reset to its
+/// default when the pair leaves the policy's range.
+template <class P>
+concept PairForce =
+    requires(const P& p, const Particles& particles) {
+      { p.interaction_gap(particles) } -> std::convertible_to<double>;
+    } &&
+    ((HasPairState<P> && std::default_initializable<typename P::pair_state_type> &&
+      requires(const P& p, const PairKinematics& k, typename P::pair_state_type& s,
+               const StepContext& c) {
+        { p.pair_force(k, s, c) } -> std::same_as<PairResult>;
+      }) ||
+     (!HasPairState<P> && requires(const P& p, const PairKinematics& k, const StepContext& c) {
+       { p.pair_force(k, c) } -> std::same_as<PairResult>;
+     }));
+
+/// Per-particle law (drag, gravity, walls). Per-particle state is default-constructed per slot.
+template <class P>
+concept BodyForce =
+    (HasParticleState<P> && std::default_initializable<typename P::particle_state_type> &&
+     requires(const P& p, const Particles& ps, Index i, typename P::particle_state_type& s,
+              const StepContext& c) {
+       { p.body_force(ps, i, s, c) } -> std::same_as<BodyResult>;
+     }) ||
+    (!HasParticleState<P> && requires(const P& p, const Particles& ps, Index i, const StepContext& c) {
+      { p.body_force(ps, i, c) } -> std::same_as<BodyResult>;
+    });
+
+/// Global law (magnetic): computes a collective quantity from all particles, then forces.
+template <class P>
+concept FieldForce = requires(P& p, const Particles& ps, const Domain& d, const StepContext& c,
+                              FieldOutput& out) { p.compute_field(ps, d, c, out); };
+
+template <class P>
+concept ProvidesLinearDrag = requires(const P& p, const Particles& ps, Index i, const StepContext& c) {
+  { p.linear_drag(ps, i, c) } -> std::same_as<LinearDrag>;
+};
+
+template <class P>
+concept ProvidesAddedMass = requires(const P& p, const Particles& ps, Index i) {
+  { p.added_mass(ps, i) } -> std::convertible_to<double>;
+};
+
+template <class P>
+concept LimitsTimeStep = requires(const P& p, const Particles& ps) {
+  { p.max_time_step(ps) } -> std::convertible_to<double>;
+};
+
+template <class P>
+concept HasEndStep = requires(P& p, const Particles& ps, const StepContext& c) { p.end_step(ps, c); };
+
+template <class P>
+concept DeclaresTimeScale = requires {
+  { P::time_scale } -> std::convertible_to<TimeScale>;
+};
+
+/// The time scale of a policy: what it declares, fast otherwise.
+template <class P>
+constexpr TimeScale time_scale_of() {
+  if constexpr (DeclaresTimeScale<P>) {
+    return P::time_scale;
+  } else {
+    return TimeScale::fast;
+  }
+}
+
+/// Anything the integrator can use.
+template <class P>
+concept ForcePolicy = PairForce<P> || BodyForce<P> || FieldForce<P> || ProvidesLinearDrag<P> ||
+                      ProvidesAddedMass<P>;
+
+}  // namespace mrfluid

@@ -1,0 +1,27 @@
+#pragma once
+/// \file types.hpp
+/// Scalar and vector types of mrfluid. Every quantity is SI; names or comments state the unit.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
+
+#include <cstddef>
+#include <cstdint>
+
+namespace mrfluid {
+
+using Scalar = double;
+using Vec3 = Eigen::Matrix<double, 3, 1>;     ///< a 3-vector in SI units (position [m], force [N], ...)
+using Mat3 = Eigen::Matrix<double, 3, 3>;     ///< a 3x3 tensor (field gradient [A/m^2], stress [Pa], ...)
+using Index = std::size_t;                    ///< a storage slot; may change when particles are reordered
+using ParticleId = std::int64_t;              ///< a permanent particle identity
+using ImageCount = Eigen::Matrix<std::int32_t, 3, 1>;  ///< periodic boxes crossed, per axis
+
+/// Axis names for readability: `x[axis::z]`.
+namespace axis {
+inline constexpr int x = 0;
+inline constexpr int y = 1;
+inline constexpr int z = 2;
+}  // namespace axis
+
+}  // namespace mrfluid

@@ -1,0 +1,515 @@
+#pragma once
+/// \file simulation.hpp
+/// The Simulation ties a particle state and a domain to a stepper, a neighbour search and a
+/// compile-time force set. It owns the one pair loop and the one particle loop of the library;
+/// policies own only arithmetic.
+///
+///   using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls>;
+///   Simulation<VelocityVerlet, neighbour::VerletList, Physics> sim{particles, box, physics, options};
+///   sim.run(10000, every(100, observer));
+
+#include "mrfluid/core/concepts.hpp"
+#include "mrfluid/core/diagnostics.hpp"
+#include "mrfluid/core/energy.hpp"
+#include "mrfluid/core/error.hpp"
+#include "mrfluid/core/serialization.hpp"
+#include "mrfluid/integrate/forces.hpp"
+#include "mrfluid/integrate/observer.hpp"
+#include "mrfluid/integrate/pair_store.hpp"
+#include "mrfluid/integrate/particle_store.hpp"
+#include "mrfluid/integrate/velocity_verlet.hpp"
+#include "mrfluid/neighbour/search.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace mrfluid {
+
+/// What to do when the time step exceeds the stability estimate.
+enum class TimeStepCheck : std::uint8_t { error, warn, ignore };
+
+struct SimulationOptions {
+  double time_step_s = 0.0;  ///< dt [s], required
+  /// dt may be at most this fraction of the smallest policy stability limit (each policy reports
+  /// the dt at which its explicit part goes unstable, e.g. 2/omega for a spring).
+  double time_step_safety = 0.25;
+  TimeStepCheck on_unstable_time_step = TimeStepCheck::error;
+  /// Extra surface-gap range [m] the neighbour list must cover beyond what the pair policies
+  /// need, e.g. for cluster analysis of near-contacts by observers.
+  double extra_neighbour_gap_m = 0.0;
+  WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
+};
+
+template <class Stepper, class Search, class ForceSet>
+class Simulation;
+
+template <class Stepper, class Search, class... Policies>
+  requires neighbour::NeighbourSearch<Search>
+class Simulation<Stepper, Search, Forces<Policies...>> {
+ public:
+  using ForceSet = Forces<Policies...>;
+
+  Simulation(Particles particles, Domain domain, ForceSet forces, SimulationOptions options,
+             Search search = Search{})
+      : particles_(std::move(particles)),
+        domain_(std::move(domain)),
+        forces_(std::move(forces)),
+        options_(std::move(options)),
+        search_(std::move(search)) {
+    particles_.validate(domain_);
+    require_in_range("SimulationOptions::time_step_safety", options_.time_step_safety, 1e-6, 1.0);
+    require_non_negative("SimulationOptions::extra_neighbour_gap_m", options_.extra_neighbour_gap_m);
+    for (Index i = 0; i < particles_.size(); ++i) domain_.wrap(particles_.position()[i], particles_.image()[i]);
+    particle_states_.resize(particles_.size());
+    set_time_step(options_.time_step_s);
+    evaluate(/*initial=*/true);
+  }
+
+  // ---- state -------------------------------------------------------------------------------
+  [[nodiscard]] const Particles& particles() const noexcept { return particles_; }
+  [[nodiscard]] const Domain& domain() const noexcept { return domain_; }
+  [[nodiscard]] ForceSet& forces() noexcept { return forces_; }
+  [[nodiscard]] const ForceSet& forces() const noexcept { return forces_; }
+  [[nodiscard]] const Search& search() const noexcept { return search_; }
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
+  [[nodiscard]] std::uint64_t step_count() const noexcept { return step_; }
+  [[nodiscard]] double time_step_s() const noexcept { return dt_s_; }
+  [[nodiscard]] std::span<const PairRecord> pairs() const noexcept { return pair_store_.records(); }
+  /// Per-pair states of policy I, parallel to pairs().
+  template <std::size_t I>
+  [[nodiscard]] const auto& pair_states() const noexcept { return pair_store_.template states<I>(); }
+  /// Per-particle states of policy I, by particle index.
+  template <std::size_t I>
+  [[nodiscard]] const auto& particle_states() const noexcept { return particle_states_.template states<I>(); }
+  /// The linear drag the integrator applied to particle i at the last evaluation.
+  [[nodiscard]] LinearDrag linear_drag(Index i) const {
+    return drag_.empty() ? LinearDrag{} : drag_[i];
+  }
+
+  /// The energy ledger now (kinetic energy measured on call).
+  [[nodiscard]] const EnergyLedger& energy() const noexcept {
+    measure_kinetic_energy(particles_, ledger_);
+    return ledger_;
+  }
+
+  /// The smallest stability limit over the policies [s] (infinity if none declares one), and the
+  /// dt the safety factor then allows.
+  [[nodiscard]] double critical_time_step_s() const {
+    double limit = std::numeric_limits<double>::infinity();
+    forces_.for_each([&](const auto& p, auto) {
+      if constexpr (LimitsTimeStep<std::decay_t<decltype(p)>>) {
+        limit = std::min(limit, static_cast<double>(p.max_time_step(particles_)));
+      }
+    });
+    return limit;
+  }
+  [[nodiscard]] double allowed_time_step_s() const {
+    return options_.time_step_safety * critical_time_step_s();
+  }
+
+  /// Sets dt [s], checked against the policies' stability limits as the options say.
+  void set_time_step(double dt_s) {
+    require_positive("SimulationOptions::time_step_s", dt_s);
+    const double allowed = allowed_time_step_s();
+    if (dt_s > allowed && options_.on_unstable_time_step != TimeStepCheck::ignore) {
+      const std::string message =
+          "time_step_s = " + detail::format_value(dt_s) + " s exceeds the stability estimate: dt <= " +
+          detail::format_value(allowed) + " s (time_step_safety " +
+          detail::format_value(options_.time_step_safety) + " x critical " +
+          detail::format_value(critical_time_step_s()) + " s)";
+      if (options_.on_unstable_time_step == TimeStepCheck::error) {
+        throw InvalidArgument("SimulationOptions::time_step_s", detail::format_value(dt_s),
+                              "<= " + detail::format_value(allowed) +
+                                  " s, the stability estimate (time_step_safety x the smallest "
+                                  "policy limit); set on_unstable_time_step to warn to override");
+      }
+      if (options_.warnings) options_.warnings(Warning{step_, time_s_, message});
+    }
+    dt_s_ = dt_s;
+    time_offset_s_ = time_s_;
+    step_at_offset_ = step_;
+  }
+
+  // ---- running -----------------------------------------------------------------------------
+  void step() {
+    Stepper{}.step(*this, dt_s_);
+    ++step_;
+    // t = t_offset + n dt, not a running sum, so that long runs accumulate no round-off.
+    time_s_ = time_offset_s_ + static_cast<double>(step_ - step_at_offset_) * dt_s_;
+  }
+
+  /// Advances `steps` steps, notifying observers (see observer.hpp).
+  template <class... Observers>
+  void run(std::uint64_t steps, Observers&&... observers) {
+    if (step_ == 0) notify_all(observers...);
+    for (std::uint64_t k = 0; k < steps; ++k) {
+      step();
+      notify_all(observers...);
+    }
+  }
+
+  [[nodiscard]] Snapshot snapshot() const {
+    return Snapshot{particles_, domain_, pair_store_.records(), step_, time_s_, energy()};
+  }
+
+  // ---- primitives for steppers (velocity_verlet.hpp) ---------------------------------------
+
+  /// Advances velocities and spins over h [s] with the stored forces, the added mass in the
+  /// inertia and the linear drag integrated exactly: for m dv/dt = F + gamma (u - v) with F, u
+  /// constant over h, v(h) = v + phi(a) (h / m) (F + gamma (u - v)), phi(a) = (1 - e^-a) / a,
+  /// a = gamma h / m. Without drag phi = 1, the plain Verlet kick.
+  void kick(double h) {
+    auto v = particles_.velocity();
+    auto w = particles_.angular_velocity();
+    const auto f = std::as_const(particles_).force();
+    const auto t = std::as_const(particles_).torque();
+    const auto m = particles_.mass();
+    const auto inertia = particles_.inertia();
+    double drag_work = 0.0;
+    for (Index i = 0; i < particles_.size(); ++i) {
+      const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
+      if constexpr (ForceSet::any_linear_drag) {
+        const LinearDrag& d = drag_[i];
+        const Vec3 v_old = v[i];
+        v[i] += relax_factor(d.translational_kg_s * h / m_eff) * (h / m_eff) *
+                (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
+        const Vec3 v_mid = 0.5 * (v_old + v[i]);
+        drag_work += d.translational_kg_s * (d.fluid_velocity_m_s - v_mid).dot(v_mid) * h;
+        const Vec3 w_old = w[i];
+        w[i] += relax_factor(d.rotational_kg_m2_s * h / inertia[i]) * (h / inertia[i]) *
+                (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
+        const Vec3 w_mid = 0.5 * (w_old + w[i]);
+        drag_work += d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w_mid).dot(w_mid) * h;
+      } else {
+        v[i] += (h / m_eff) * f[i];
+        w[i] += (h / inertia[i]) * t[i];
+      }
+    }
+    ledger_.drag_work_J += drag_work;
+  }
+
+  /// Moves positions by h [s] at the current velocities and wraps them into the box. A particle
+  /// whose centre leaves a bounded axis has tunnelled through a wall: a SimulationError.
+  void drift(double h) {
+    auto x = particles_.position();
+    const auto v = std::as_const(particles_).velocity();
+    auto image = particles_.image();
+    for (Index i = 0; i < particles_.size(); ++i) {
+      x[i] += h * v[i];
+      domain_.wrap(x[i], image[i]);
+    }
+    time_s_ += h;
+    for (Index i = 0; i < particles_.size(); ++i) {
+      if (!domain_.inside_bounded_extent(x[i])) {
+        throw SimulationError(step_ + 1, describe(Flag{"particle centre left the bounded extent of the domain "
+                                                       "(tunnelled through a wall); its coordinate [m]",
+                                                       particles_.id()[i], -1, outside_coordinate(x[i]),
+                                                       Severity::error},
+                                                  step_ + 1, time_s_ + dt_s_));
+      }
+    }
+  }
+
+  /// Evaluates every policy at the current positions (velocities as they are now).
+  void compute_forces() { evaluate(/*initial=*/false); }
+
+  // ---- checkpoints -------------------------------------------------------------------------
+  void save(OutArchive& out) const {
+    particles_.save(out);
+    out.write(step_);
+    out.write(time_s_);
+    out.write(time_offset_s_);
+    out.write(step_at_offset_);
+    out.write(dt_s_);
+    out.write(ledger_);
+    pair_store_.save(out);
+    particle_states_.save(out);
+    out.write(drag_);
+    out.write(added_mass_);
+    forces_.for_each([&](const auto& p, auto) {
+      if constexpr (Serializable<std::decay_t<decltype(p)>>) p.save(out);
+    });
+    if constexpr (Serializable<Search>) search_.save(out);
+  }
+  void load(InArchive& in) {
+    particles_.load(in);
+    in.read(step_);
+    in.read(time_s_);
+    in.read(time_offset_s_);
+    in.read(step_at_offset_);
+    in.read(dt_s_);
+    in.read(ledger_);
+    pair_store_.load(in);
+    particle_states_.load(in);
+    in.read(drag_);
+    in.read(added_mass_);
+    forces_.for_each([&](auto& p, auto) {
+      if constexpr (Serializable<std::decay_t<decltype(p)>>) p.load(in);
+    });
+    if constexpr (Serializable<Search>) {
+      search_.load(in);
+    } else {
+      neighbour::search_traits<Search>::invalidate(search_);
+    }
+  }
+
+ private:
+  static double relax_factor(double a) noexcept {
+    return a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+  }
+  double outside_coordinate(const Vec3& x) const noexcept {
+    for (int k = 0; k < 3; ++k) {
+      if (!domain_.periodic(k) && !(x[k] >= domain_.lo()[k] && x[k] <= domain_.hi()[k])) return x[k];
+    }
+    return 0.0;
+  }
+
+  template <class... Observers>
+  void notify_all(Observers&... observers) {
+    if constexpr (sizeof...(Observers) > 0) {
+      const Snapshot s = snapshot();
+      (detail::notify(observers, s), ...);
+    }
+  }
+
+  double pair_gap() const {
+    double gap = 0.0;
+    forces_.for_each([&](const auto& p, auto) {
+      if constexpr (PairForce<std::decay_t<decltype(p)>>) {
+        gap = std::max(gap, static_cast<double>(p.interaction_gap(particles_)));
+      }
+    });
+    return gap;
+  }
+
+  void evaluate(bool initial) {
+    // The initial evaluation has dt = 0: it sets forces and stored energies but advances no
+    // history and dissipates nothing.
+    const StepContext ctx{time_s_, initial ? 0.0 : dt_s_, initial ? step_ : step_ + 1, &domain_,
+                          &flags_};
+    flags_.clear();
+    auto f = particles_.force();
+    auto t = particles_.torque();
+    std::fill(f.begin(), f.end(), Vec3::Zero());
+    std::fill(t.begin(), t.end(), Vec3::Zero());
+    double stored = 0.0;
+    double dissipated = 0.0;
+    double boundary = 0.0;
+
+    if constexpr (ForceSet::any_field) {
+      forces_.for_each([&](auto& p, auto) {
+        if constexpr (FieldForce<std::decay_t<decltype(p)>>) {
+          FieldOutput out{f, t, particles_.magnetic_moment(), 0.0};
+          p.compute_field(std::as_const(particles_), domain_, ctx, out);
+          stored += out.stored_energy_J;
+        }
+      });
+    }
+    if constexpr (ForceSet::any_pair) pair_pass(ctx, stored, dissipated);
+    if constexpr (ForceSet::any_body) body_pass(ctx, stored, dissipated, boundary);
+    if constexpr (ForceSet::any_linear_drag) {
+      drag_.resize(particles_.size());
+      for (Index i = 0; i < particles_.size(); ++i) {
+        double gamma = 0.0, gamma_rot = 0.0;
+        Vec3 u = Vec3::Zero(), omega = Vec3::Zero();
+        forces_.for_each([&](const auto& p, auto) {
+          if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) {
+            const LinearDrag d = p.linear_drag(particles_, i, ctx);
+            gamma += d.translational_kg_s;
+            gamma_rot += d.rotational_kg_m2_s;
+            u += d.translational_kg_s * d.fluid_velocity_m_s;
+            omega += d.rotational_kg_m2_s * d.fluid_angular_velocity_rad_s;
+          }
+        });
+        drag_[i] = LinearDrag{gamma, gamma_rot, gamma > 0 ? Vec3(u / gamma) : Vec3::Zero(),
+                              gamma_rot > 0 ? Vec3(omega / gamma_rot) : Vec3::Zero()};
+      }
+    }
+    if constexpr (ForceSet::any_added_mass) {
+      added_mass_.assign(particles_.size(), 0.0);
+      for (Index i = 0; i < particles_.size(); ++i) {
+        forces_.for_each([&](const auto& p, auto) {
+          if constexpr (ProvidesAddedMass<std::decay_t<decltype(p)>>) {
+            added_mass_[i] += p.added_mass(particles_, i);
+          }
+        });
+      }
+    }
+    if (!initial) {
+      forces_.for_each([&](auto& p, auto) {
+        if constexpr (HasEndStep<std::decay_t<decltype(p)>>) p.end_step(std::as_const(particles_), ctx);
+      });
+    }
+    ledger_.stored_J = stored;
+    ledger_.dissipated_J += dissipated;
+    ledger_.boundary_work_J += boundary;
+    report_flags(ctx);
+    check_finite(ctx);
+  }
+
+  void pair_pass(const StepContext& ctx, double& stored, double& dissipated) {
+    const double gap = pair_gap() + options_.extra_neighbour_gap_m;
+    if (neighbour::search_traits<Search>::update(search_, particles_, domain_, gap)) {
+      pair_store_.rebuild(neighbour::search_traits<Search>::pairs(search_), particles_);
+    }
+    // Each pair policy's own reach, fetched once per pass.
+    std::array<double, sizeof...(Policies)> policy_gap{};
+    forces_.for_each([&](const auto& p, auto index) {
+      if constexpr (PairForce<std::decay_t<decltype(p)>>) policy_gap[decltype(index)::value] = p.interaction_gap(particles_);
+    });
+    const double max_gap = pair_gap();
+    const auto x = particles_.position();
+    const auto v = particles_.velocity();
+    const auto w = particles_.angular_velocity();
+    const auto r = particles_.radius();
+    const auto m = particles_.mass();
+    auto f = particles_.force();
+    auto t = particles_.torque();
+    auto records = pair_store_.records();
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      PairRecord& rec = records[k];
+      const Index i = rec.i;
+      const Index j = rec.j;
+      const Vec3 separation = domain_.minimum_image(x[j] - x[i]);
+      const double distance_sq = separation.squaredNorm();
+      const double contact = r[i] + r[j];
+      const double reach = contact + max_gap;
+      rec.force_i_N.setZero();
+      if (distance_sq >= reach * reach) {
+        reset_pair_states(k);
+        continue;
+      }
+      if (distance_sq == 0.0) {
+        ctx.flag("coincident particle centres, distance [m]", rec.id_i, rec.id_j, 0.0, Severity::error);
+        continue;
+      }
+      PairKinematics kin;
+      kin.i = i;
+      kin.j = j;
+      kin.id_i = rec.id_i;
+      kin.id_j = rec.id_j;
+      kin.separation_m = separation;
+      kin.distance_m = std::sqrt(distance_sq);
+      kin.normal = separation / kin.distance_m;
+      kin.radius_i_m = r[i];
+      kin.radius_j_m = r[j];
+      kin.overlap_m = contact - kin.distance_m;
+      kin.velocity_i_m_s = v[i];
+      kin.velocity_j_m_s = v[j];
+      kin.angular_velocity_i_rad_s = w[i];
+      kin.angular_velocity_j_rad_s = w[j];
+      kin.effective_radius_m = r[i] * r[j] / contact;
+      kin.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
+      kin.particles = &particles_;
+      PairResult total;
+      forces_.for_each([&](const auto& p, auto index) {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (PairForce<P>) {
+          if (kin.overlap_m > -policy_gap[decltype(index)::value]) {
+            if constexpr (HasPairState<P>) {
+              total += p.pair_force(kin, pair_store_.template states<decltype(index)::value>()[k], ctx);
+            } else {
+              total += p.pair_force(kin, ctx);
+            }
+          } else if constexpr (HasPairState<P>) {
+            pair_store_.template states<decltype(index)::value>()[k] = typename P::pair_state_type{};
+          }
+        }
+      });
+      f[i] += total.force_i_N;
+      f[j] -= total.force_i_N;
+      t[i] += total.torque_i_Nm;
+      t[j] += total.torque_j_Nm;
+      rec.force_i_N = total.force_i_N;
+      stored += total.stored_energy_J;
+      dissipated += total.dissipated_energy_J;
+    }
+  }
+
+  void reset_pair_states(std::size_t k) {
+    forces_.for_each([&](const auto& p, auto index) {
+      using P = std::decay_t<decltype(p)>;
+      if constexpr (PairForce<P> && HasPairState<P>) {
+        pair_store_.template states<decltype(index)::value>()[k] = typename P::pair_state_type{};
+      }
+    });
+  }
+
+  void body_pass(const StepContext& ctx, double& stored, double& dissipated, double& boundary) {
+    auto f = particles_.force();
+    auto t = particles_.torque();
+    for (Index i = 0; i < particles_.size(); ++i) {
+      forces_.for_each([&](const auto& p, auto index) {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (BodyForce<P>) {
+          BodyResult b;
+          if constexpr (HasParticleState<P>) {
+            b = p.body_force(particles_, i, particle_states_.template states<decltype(index)::value>()[i], ctx);
+          } else {
+            b = p.body_force(particles_, i, ctx);
+          }
+          f[i] += b.force_N;
+          t[i] += b.torque_Nm;
+          stored += b.stored_energy_J;
+          dissipated += b.dissipated_energy_J;
+          boundary += b.boundary_work_J;
+        }
+      });
+    }
+  }
+
+  void report_flags(const StepContext& ctx) {
+    for (std::size_t k = 0; k < flags_.size(); ++k) {
+      if (flags_[k].severity == Severity::error) {
+        throw SimulationError(ctx.step, describe(flags_[k], ctx.step, ctx.time_s));
+      }
+    }
+    if (options_.warnings) {
+      for (std::size_t k = 0; k < flags_.size(); ++k) {
+        options_.warnings(Warning{ctx.step, ctx.time_s, describe(flags_[k], ctx.step, ctx.time_s)});
+      }
+    }
+  }
+
+  void check_finite(const StepContext& ctx) const {
+    const auto f = particles_.force();
+    const auto t = particles_.torque();
+    const auto v = particles_.velocity();
+    for (Index i = 0; i < particles_.size(); ++i) {
+      const char* cause = nullptr;
+      if (!f[i].allFinite()) cause = "non-finite force on a particle (diverging run), |F| [N]";
+      else if (!t[i].allFinite()) cause = "non-finite torque on a particle (diverging run), |T| [N m]";
+      else if (!v[i].allFinite()) cause = "non-finite velocity of a particle (diverging run), |v| [m/s]";
+      if (cause != nullptr) {
+        throw SimulationError(ctx.step, describe(Flag{cause, particles_.id()[i], -1,
+                                                      std::numeric_limits<double>::quiet_NaN(),
+                                                      Severity::error},
+                                                 ctx.step, ctx.time_s));
+      }
+    }
+  }
+
+  Particles particles_;
+  Domain domain_;
+  ForceSet forces_;
+  SimulationOptions options_;
+  Search search_;
+  PairStore<Policies...> pair_store_;
+  ParticleStore<Policies...> particle_states_;
+  std::vector<LinearDrag> drag_;
+  std::vector<double> added_mass_;
+  FlagBuffer flags_;
+  mutable EnergyLedger ledger_;
+  std::uint64_t step_ = 0;
+  double time_s_ = 0.0;
+  double time_offset_s_ = 0.0;   ///< time at the last change of dt [s]
+  std::uint64_t step_at_offset_ = 0;
+  double dt_s_ = 0.0;
+};
+
+}  // namespace mrfluid

@@ -1,0 +1,20 @@
+# One doctest executable per folder of include/mrfluid/ (tests/ mirrors include/). Adding a test
+# is adding a .cpp file to the right folder.
+find_package(doctest REQUIRED)
+
+add_library(mrfluid_test_main STATIC doctest_main.cpp)
+target_link_libraries(mrfluid_test_main PUBLIC mrfluid::mrfluid doctest::doctest PRIVATE mrfluid_warnings)
+target_include_directories(mrfluid_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+foreach(area core neighbour contact integrate fluid magnetic analysis io)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(sources)
+    add_executable(test_${area} ${sources})
+    target_link_libraries(test_${area} PRIVATE mrfluid_test_main mrfluid_warnings)
+    add_test(NAME ${area} COMMAND test_${area})
+    set_tests_properties(${area} PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+# Project-level checks (headers alone, consumer projects): cmake/checks.cmake, if present.
+include(${PROJECT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
