@@ -16,7 +16,7 @@
 /// | linear drag       | `p.linear_drag(particles, i, ctx)`               | LinearDrag     |
 /// | added mass        | `p.added_mass(particles, i)`                     | double [kg]    |
 /// | stability limit   | `p.max_time_step(particles)`                     | double [s]     |
-/// | end of step       | `q.end_step(particles, ctx)`                     | void           |
+/// | end of step       | `q.end_step(particles, ctx)`, after the last kick | void          |
 /// | time scale        | `P::time_scale`                                  | TimeScale      |
 /// | checkpoint        | `p.save(out)`, `q.load(in)`                      | void           |
 

@@ -141,6 +141,15 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     ++step_;
     // t = t_offset + n dt, not a running sum, so that long runs accumulate no round-off.
     time_s_ = time_offset_s_ + static_cast<double>(step_ - step_at_offset_) * dt_s_;
+    if constexpr ((HasEndStep<Policies> || ...)) {
+      // After the last kick: velocities, positions and forces all belong to the new time.
+      const StepContext ctx{time_s_, dt_s_, step_, &domain_, &flags_};
+      flags_.clear();
+      forces_.for_each([&](auto& p, auto) {
+        if constexpr (HasEndStep<std::decay_t<decltype(p)>>) p.end_step(std::as_const(particles_), ctx);
+      });
+      report_flags(ctx);
+    }
   }
 
   /// Advances `steps` steps, notifying observers (see observer.hpp).
@@ -339,11 +348,6 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
           }
         });
       }
-    }
-    if (!initial) {
-      forces_.for_each([&](auto& p, auto) {
-        if constexpr (HasEndStep<std::decay_t<decltype(p)>>) p.end_step(std::as_const(particles_), ctx);
-      });
     }
     ledger_.stored_J = stored;
     ledger_.dissipated_J += dissipated;
