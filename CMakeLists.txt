@@ -12,6 +12,9 @@ option(MRFLUID_BUILD_BENCHMARKS "Build mrfluid's benchmarks" ${PROJECT_IS_TOP_LE
 option(MRFLUID_INSTALL "Generate mrfluid's install rules" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Before the target: its install interface names CMAKE_INSTALL_INCLUDEDIR, which must be set on
+# the first configure already.
+include(GNUInstallDirs)
 
 # ---- the library: one INTERFACE target, C++20, bringing Eigen ----------------------------------
 add_library(mrfluid INTERFACE)
