@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The README's two commands.
+#
+#   bash cmake/mrfluid.sh run [example arguments...]   install what is missing, build (Release)
+#                                                        and run the main example
+#   bash cmake/mrfluid.sh test                          install what is missing, build everything
+#                                                        (Release) and run the whole test suite
+#
+# Debian 12 (or another apt-based system): the packages below are installed with apt-get when
+# `dpkg-query` says they are missing (through sudo when not run as root). Set
+# MRFLUID_SKIP_INSTALL=1 to skip that step on other systems. The build lives in build/release
+# (the `release` preset of CMakePresets.json); MRFLUID_JOBS sets the build parallelism.
+set -euo pipefail
+
+# The example that `run` builds and runs (a target built from examples/<name>.cpp).
+MAIN_EXAMPLE=dem_settling
+
+# What a build needs: compiler, build tools, the libraries tests/examples/benchmarks use.
+PACKAGES=(cmake g++ ninja-build libeigen3-dev doctest-dev libbenchmark-dev libcli11-dev
+          nlohmann-json3-dev python3-matplotlib)
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build_dir="$root/build/release"
+results_dir="$root/build/results/$MAIN_EXAMPLE"
+jobs=${MRFLUID_JOBS:-$(nproc 2>/dev/null || echo 2)}
+
+say() { printf '[mrfluid] %s\n' "$*"; }
+die() { printf '[mrfluid] error: %s\n' "$*" >&2; exit 1; }
+
+usage() {
+  cat <<EOF
+usage: bash cmake/mrfluid.sh run [example arguments...]
+       bash cmake/mrfluid.sh test
+  run   install missing packages, build in Release and run the main example ($MAIN_EXAMPLE)
+  test  install missing packages, build everything in Release and run ctest
+EOF
+}
+
+install_missing() {
+  if [[ "${MRFLUID_SKIP_INSTALL:-0}" == 1 ]]; then
+    say "MRFLUID_SKIP_INSTALL=1: not checking system packages"
+    return
+  fi
+  if ! command -v dpkg-query >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then
+    say "no dpkg/apt-get here: install by hand ${PACKAGES[*]} (or their equivalents)"
+    return
+  fi
+  local missing=() p
+  for p in "${PACKAGES[@]}"; do
+    # `dpkg -s` also succeeds for removed packages whose configuration files remain.
+    if [[ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" != "install ok installed" ]]; then
+      missing+=("$p")
+    fi
+  done
+  if [[ ${#missing[@]} -eq 0 ]]; then
+    say "all required packages are installed"
+    return
+  fi
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null 2>&1 || die "not root and no sudo: install ${missing[*]} as root"
+    sudo=(sudo)
+  fi
+  say "installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+    "${missing[@]}"
+}
+
+configure() {
+  say "configuring $build_dir (Release)"
+  (cd "$root" && cmake --preset release)
+}
+
+cmd_run() {
+  [[ -f "$root/examples/$MAIN_EXAMPLE.cpp" ]] ||
+    die "examples/$MAIN_EXAMPLE.cpp does not exist: set MAIN_EXAMPLE in cmake/mrfluid.sh"
+  install_missing
+  configure
+  say "building $MAIN_EXAMPLE"
+  cmake --build "$build_dir" --target "$MAIN_EXAMPLE" -j "$jobs"
+  mkdir -p "$results_dir"
+  say "running $MAIN_EXAMPLE in $results_dir"
+  local status=0
+  (cd "$results_dir" && "$build_dir/examples/$MAIN_EXAMPLE" "$@") 2>&1 | tee "$results_dir/output.txt" ||
+    status=$?
+  [[ $status -eq 0 ]] || die "$MAIN_EXAMPLE failed (exit status $status); its output is in $results_dir/output.txt"
+  say "done. Results: $results_dir (the console output is in output.txt there)"
+}
+
+cmd_test() {
+  install_missing
+  configure
+  say "building everything"
+  cmake --build "$build_dir" -j "$jobs"
+  say "running the test suite"
+  (cd "$build_dir" && ctest --output-on-failure -j2)
+  say "all tests passed"
+}
+
+case "${1:-}" in
+  run) shift; cmd_run "$@" ;;
+  test) shift; [[ $# -eq 0 ]] || die "test takes no arguments"; cmd_test ;;
+  -h | --help | help) usage ;;
+  *) usage >&2; exit 2 ;;
+esac
