@@ -32,7 +32,11 @@ else()
   endif()
 endif()
 
-set(MRFLUID_CHECK_JOBS 2 CACHE STRING "Compilers the headers-alone check runs at once")
+cmake_host_system_information(RESULT mrfluid_cores QUERY NUMBER_OF_LOGICAL_CORES)
+if(NOT mrfluid_cores GREATER 2)
+  set(mrfluid_cores 2)
+endif()
+set(MRFLUID_CHECK_JOBS ${mrfluid_cores} CACHE STRING "Compilers the headers-alone check runs at once")
 foreach(entry IN LISTS mrfluid_header_compilers)
   string(REPLACE "=" ";" entry "${entry}")
   list(GET entry 0 name)
@@ -46,7 +50,8 @@ foreach(entry IN LISTS mrfluid_header_compilers)
       "-DJOBS=${MRFLUID_CHECK_JOBS}"
       -P "${PROJECT_SOURCE_DIR}/cmake/check_headers.cmake")
   set_tests_properties(headers_alone_${name} PROPERTIES
-    TIMEOUT 900 PROCESSORS ${MRFLUID_CHECK_JOBS} LABELS packaging)
+    # It keeps MRFLUID_CHECK_JOBS compilers busy: under `ctest -j2` it runs beside nothing else.
+    TIMEOUT 900 PROCESSORS 2 LABELS packaging)
 endforeach()
 if(NOT mrfluid_header_compilers MATCHES "clang=")
   message(STATUS "mrfluid: clang++ not found; headers are checked alone with g++ only")
