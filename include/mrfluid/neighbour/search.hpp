@@ -29,11 +29,26 @@ struct Pair {
 
 template <class S>
 struct search_traits {
-  static bool update(S& s, const Particles& p, const Domain& d, double gap_m) {
+  // Constrained, so that a type without these members does not satisfy NeighbourSearch.
+  static bool update(S& s, const Particles& p, const Domain& d, double gap_m)
+    requires requires(S& t, const Particles& q, const Domain& e, double g) {
+      { t.update(q, e, g) } -> std::same_as<bool>;
+    }
+  {
     return s.update(p, d, gap_m);
   }
-  static std::span<const Pair> pairs(const S& s) { return s.pairs(); }
-  static void invalidate(S& s) { s.invalidate(); }
+  static std::span<const Pair> pairs(const S& s)
+    requires requires(const S& t) {
+      { t.pairs() } -> std::convertible_to<std::span<const Pair>>;
+    }
+  {
+    return s.pairs();
+  }
+  static void invalidate(S& s)
+    requires requires(S& t) { t.invalidate(); }
+  {
+    s.invalidate();
+  }
 };
 
 template <class S>
