@@ -117,7 +117,9 @@ class MutualSolve {
 
  private:
   void resize(Index n) {
-    for (auto* v : {&y_, &rhs_, &r_, &dir_, &adir_, &work_, &field_, &field_h_, &step_h_, &h_prev_}) v->resize(n);
+    for (auto* v : {&y_, &rhs_, &r_, &dir_, &adir_, &work_, &field_, &field_h_, &step_h_, &h_prev_, &newton_r_}) {
+      v->resize(n);
+    }
     response_.resize(n);
   }
   static double dot(std::span<const Vec3> a, std::span<const Vec3> b) noexcept {
@@ -275,8 +277,8 @@ class MutualSolve {
       double ref_sq = 0.0, res_sq = 0.0;
       for (Index i = 0; i < n; ++i) {
         local_field[i] = external[i] + field_[i];
-        r_[i] = local_field[i] - field_h_[i];  // R = H_ext + G m - H
-        rhs_[i] = scale(i, r_[i]);
+        newton_r_[i] = local_field[i] - field_h_[i];  // R = H_ext + G m - H
+        rhs_[i] = scale(i, newton_r_[i]);
         ref_sq += scale(i, external[i]).squaredNorm();
         res_sq += rhs_[i].squaredNorm();
       }
@@ -310,13 +312,13 @@ class MutualSolve {
       sum.apply(ps, d, work_, field_);
       for (Index i = 0; i < n; ++i) {
         h_prev_[i] = field_h_[i];
-        step_h_[i] = r_[i] + field_[i];
+        step_h_[i] = newton_r_[i] + field_[i];
         field_h_[i] += step_h_[i];
       }
     }
   }
 
-  std::vector<Vec3> y_, rhs_, r_, dir_, adir_, work_, field_, field_h_, step_h_, h_prev_;
+  std::vector<Vec3> y_, rhs_, r_, dir_, adir_, work_, field_, field_h_, step_h_, h_prev_, newton_r_;
   std::vector<MomentResponse> response_;
   std::vector<Mat3> sqrt_d_;
   Eigen::MatrixXd dense_;
