@@ -228,6 +228,9 @@ TEST_CASE("bad input: a negative or non-finite gap, a non-finite position") {
   CHECK_THROWS_WITH_AS(cells.update(p, d, -1e-6), doctest::Contains("gap_m = -1e-06"),
                        mrfluid::InvalidArgument);
   CHECK_THROWS_AS(cells.update(p, d, NAN), mrfluid::InvalidArgument);
+  AllPairs all;
+  CHECK_THROWS_WITH_AS(all.update(p, d, -1e-6), doctest::Contains("AllPairs::update gap_m"),
+                       mrfluid::InvalidArgument);
   p.position()[2] = Vec3(NAN, 0.0, 0.0);
   CHECK_THROWS_WITH_AS(cells.update(p, d, 0.0), doctest::Contains("particle 2 position_m"),
                        mrfluid::InvalidArgument);
