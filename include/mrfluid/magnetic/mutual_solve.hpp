@@ -61,7 +61,7 @@ enum class MutualSolver : std::uint8_t {
 /// The knobs of the mutual solve.
 struct MutualSolverParameters {
   MutualSolver solver = MutualSolver::automatic;
-  Index direct_max_particles = 100;     ///< automatic: the largest N solved directly
+  Index direct_max_particles = 64;      ///< automatic: the largest N solved directly
   double relative_tolerance = 1e-8;    ///< in (0, 0.1]: target relative residual
   Index max_iterations = 1000;         ///< >= 1: conjugate-gradient iterations per linear solve
   Index max_newton_iterations = 50;    ///< >= 1: Newton iterations (nonlinear laws)
