@@ -15,13 +15,16 @@ namespace mrfluid {
 struct EnergyLedger {
   double kinetic_translational_J = 0.0;  ///< sum 1/2 m v^2, now
   double kinetic_rotational_J = 0.0;     ///< sum 1/2 I omega^2, now
+  /// sum 1/2 m_added v^2, now: the inertia the added-mass hooks put into the kick (fluid carried
+  /// along, the history force's implicit part); 0 without them. Set by Simulation::energy().
+  double kinetic_added_mass_J = 0.0;
   double stored_J = 0.0;                 ///< springs and potentials of all policies, now
   double dissipated_J = 0.0;             ///< cumulative, by contact dashpots and friction
   double drag_work_J = 0.0;              ///< cumulative work of linear drag (< 0: dissipation)
   double boundary_work_J = 0.0;          ///< cumulative work of moving walls
 
   [[nodiscard]] double kinetic_J() const noexcept {
-    return kinetic_translational_J + kinetic_rotational_J;
+    return kinetic_translational_J + kinetic_rotational_J + kinetic_added_mass_J;
   }
   /// The conserved total: constant up to integration error.
   [[nodiscard]] double total_J() const noexcept {

@@ -94,6 +94,15 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   /// The energy ledger now (kinetic energy measured on call).
   [[nodiscard]] const EnergyLedger& energy() const noexcept {
     measure_kinetic_energy(particles_, ledger_);
+    if constexpr (ForceSet::any_added_mass) {
+      // the kick integrates (m + m_added) dv/dt, so that is the kinetic energy its work goes to
+      double added = 0.0;
+      const auto v = particles_.velocity();
+      for (Index i = 0; i < added_mass_.size() && i < v.size(); ++i) {
+        added += 0.5 * added_mass_[i] * v[i].squaredNorm();
+      }
+      ledger_.kinetic_added_mass_J = added;
+    }
     return ledger_;
   }
 
