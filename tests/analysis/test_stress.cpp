@@ -265,6 +265,13 @@ TEST_CASE("inside a Simulation: snapshot pairs with the 8% extra range give the 
   CHECK(hand.norm() > 0.0);
   CHECK((virial - hand).norm() < 1e-12 * hand.norm());
   CHECK(hand(2, 2) < 0.0);  // overlaps push apart: compressive
+  // The same law evaluated on all pairs by the O(N^2) helper.
+  auto spring = [](const Vec3& r, Index, Index) -> Vec3 {
+    const double overlap = diameter_m - r.norm();
+    return overlap > 0 ? Vec3(-3.0 * overlap * r.normalized()) : Vec3::Zero();
+  };
+  const Mat3 all_pairs = an::all_pairs_virial_stress_Pa(snap.particles, snap.domain, spring, volume_m3);
+  CHECK((all_pairs - hand).norm() < 1e-12 * hand.norm());
   // Without the extra range the list holds only overlapping pairs and misses near-contacts.
   options.extra_neighbour_gap_m = 0.0;
   Sim short_range{p, paper_box(), mrfluid::Forces<TestSpring>{TestSpring{}}, options};

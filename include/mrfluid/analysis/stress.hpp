@@ -105,6 +105,28 @@ template <std::ranges::input_range Records>
   return sum / volume_m3;
 }
 
+/// The pair part of the virial stress [Pa] of a pairwise law evaluated here on every pair (i < j),
+/// O(N^2), with the minimum-image separation: `force_on_i(r_ij, i, j)` returns the force on i
+/// [N] for separation r_ij = x_j - x_i [m]. For a law the Snapshot's pairs do not carry, e.g. the
+/// magnetic virial from the current moments with magnetic::dipole_pair_force. Images beyond the
+/// minimum image are left out (give ImagePairForceRecords to pair_virial_stress_Pa for those).
+template <class PairForceFunction>
+  requires std::invocable<const PairForceFunction&, const Vec3&, Index, Index>
+[[nodiscard]] Mat3 all_pairs_virial_stress_Pa(const Particles& particles, const Domain& domain,
+                                              const PairForceFunction& force_on_i, double volume_m3) {
+  require_positive("all_pairs_virial_stress_Pa volume_m3", volume_m3);
+  const auto x = particles.position();
+  Mat3 sum = Mat3::Zero();
+  for (Index i = 0; i < particles.size(); ++i) {
+    for (Index j = i + 1; j < particles.size(); ++j) {
+      const Vec3 separation = domain.minimum_image(x[j] - x[i]);
+      const Vec3 force_i = force_on_i(separation, i, j);
+      sum += force_i * separation.transpose();
+    }
+  }
+  return sum / volume_m3;
+}
+
 /// The body part of the virial stress [Pa] of per-particle forces `force_N` (by storage index,
 /// one per particle) about `reference_m`, over volume_m3. See the file comment on its meaning.
 [[nodiscard]] inline Mat3 body_force_virial_stress_Pa(const Particles& particles,
