@@ -201,14 +201,18 @@ TEST_CASE("energy ledger view: columns, values and the closure error") {
   initial.kinetic_translational_J = 2.0;
   mrfluid::EnergyLedger now;
   now.kinetic_translational_J = 0.5;
-  now.kinetic_rotational_J = 0.25;
+  now.kinetic_rotational_J = 0.125;
+  now.kinetic_added_mass_J = 0.125;
   now.stored_J = 0.25;
   now.dissipated_J = 0.5;
   now.drag_work_J = -0.5;  // total = 0.5 + 0.25 + 0.25 + 0.5 + 0.5 = 2.0: closed
   const auto v = an::energy_ledger_values(now);
-  CHECK(an::energy_ledger_columns[7] == "total_J");
-  CHECK(v[6] == 0.75);
-  CHECK(v[7] == 2.0);
+  REQUIRE(an::energy_ledger_columns.size() == v.size());
+  CHECK(an::energy_ledger_columns[2] == "kinetic_added_mass_J");
+  CHECK(v[2] == 0.125);
+  CHECK(an::energy_ledger_columns[8] == "total_J");
+  CHECK(v[7] == 0.75);
+  CHECK(v[8] == 2.0);
   CHECK(an::energy_closure_error_rel(initial, now) == 0.0);
   now.dissipated_J = 0.6;  // 0.1 J appeared from nowhere; scale max(2, 2.1)
   CHECK(an::energy_closure_error_rel(initial, now) == doctest::Approx(0.1 / 2.1).epsilon(1e-12));

@@ -19,14 +19,16 @@
 namespace mrfluid::analysis {
 
 /// Column names of energy_ledger_values, in order (all in joules).
-inline constexpr std::array<std::string_view, 8> energy_ledger_columns{
-    "kinetic_translational_J", "kinetic_rotational_J", "stored_J",  "dissipated_J",
-    "drag_work_J",             "boundary_work_J",      "kinetic_J", "total_J"};
+inline constexpr std::array<std::string_view, 9> energy_ledger_columns{
+    "kinetic_translational_J", "kinetic_rotational_J", "kinetic_added_mass_J",
+    "stored_J",                "dissipated_J",         "drag_work_J",
+    "boundary_work_J",         "kinetic_J",            "total_J"};
 
 /// The ledger's terms and totals [J], in the order of energy_ledger_columns.
-[[nodiscard]] inline std::array<double, 8> energy_ledger_values(const EnergyLedger& e) noexcept {
-  return {e.kinetic_translational_J, e.kinetic_rotational_J, e.stored_J, e.dissipated_J,
-          e.drag_work_J,             e.boundary_work_J,      e.kinetic_J(), e.total_J()};
+[[nodiscard]] inline std::array<double, 9> energy_ledger_values(const EnergyLedger& e) noexcept {
+  return {e.kinetic_translational_J, e.kinetic_rotational_J, e.kinetic_added_mass_J,
+          e.stored_J,                e.dissipated_J,         e.drag_work_J,
+          e.boundary_work_J,         e.kinetic_J(),          e.total_J()};
 }
 
 /// The relative closure error of the ledger since `initial` (see the file comment).
