@@ -103,7 +103,7 @@ TEST_CASE("the 8% threshold: just below is a contact, just above is not; overlap
   REQUIRE(b.size() == 1);
   CHECK(b[0].surface_gap_m == doctest::Approx(0.05 * diameter_m).epsilon(1e-9));
   CHECK(b[0].mean_diameter_m == doctest::Approx(diameter_m).epsilon(1e-15));
-  CHECK_THROWS_WITH_AS(an::contact_bonds_all_pairs(pair_at_gap(0.0), domain, -0.1),
+  CHECK_THROWS_WITH_AS((void)an::contact_bonds_all_pairs(pair_at_gap(0.0), domain, -0.1),
                        doctest::Contains("gap_fraction = -0.1"), mrfluid::InvalidArgument);
 }
 
