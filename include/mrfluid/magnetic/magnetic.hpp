@@ -14,3 +14,4 @@
 #include "mrfluid/magnetic/mutual_dipoles.hpp"
 #include "mrfluid/magnetic/mutual_solve.hpp"
 #include "mrfluid/magnetic/saturating_magnetization.hpp"
+#include "mrfluid/magnetic/volume_averaged_dipole.hpp"
