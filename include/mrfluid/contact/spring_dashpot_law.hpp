@@ -178,18 +178,29 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
 
   if (!(delta > 0.0)) {
     if (!history.touching) return out;
-    // Release: the surfaces parted during this step. Resolved timing re-applies the last
-    // non-spring force with weight psi - 1/2 (psi: the fraction of the step still in contact),
-    // so that its impulse is the one it had until the release; the half step after this
-    // evaluation is booked now (the history is forgotten).
+    // Release: the surfaces parted during this step, a fraction psi of it still in contact.
+    // Resolved timing re-applies the last non-spring force with weight psi - 1/2, so that its
+    // impulse is the one it had until the release, and adds (k_n/2) delta_prev (1 - psi)
+    // towards j if the normal spring acted, which makes the normal spring's work over the last
+    // two half kicks its energy (no energy error from the kink of the force at delta = 0). The
+    // half step after this evaluation is booked now: the history is forgotten.
     const double psi = history.overlap_m / (history.overlap_m - delta);
     const double weight = resolved ? psi - 0.5 : 0.0;
     out.force_i_N = weight * history.non_spring_force_N;
-    out.torque_i_Nm = weight * history.torque_i_Nm;
-    out.torque_j_Nm = weight * history.torque_j_Nm;
+    const Vec3 spring_release =
+        resolved && history.pressed
+            ? Vec3(0.5 * p.normal_stiffness_N_m * history.overlap_m * (1.0 - psi) * in.normal)
+            : Vec3::Zero();
+    // Torques at the present geometry, so that they balance the force couple as in contact.
+    const bool contact_point = p.lever_arm == LeverArm::contact_point;
+    const double lever_i = contact_point ? in.radius_i_m - 0.5 * delta : in.radius_i_m;
+    const double lever_j = contact_point ? in.radius_j_m - 0.5 * delta : in.radius_j_m;
+    out.torque_i_Nm = lever_i * in.normal.cross(out.force_i_N);
+    out.torque_j_Nm = lever_j * in.normal.cross(out.force_i_N);
     out.work_force_N = 0.5 * history.non_spring_force_N + out.force_i_N;
     const Vec3 work_torque_i = 0.5 * history.torque_i_Nm + out.torque_i_Nm;
     const Vec3 work_torque_j = 0.5 * history.torque_j_Nm + out.torque_j_Nm;
+    out.force_i_N += spring_release;  // along n: no torque; its work belongs to the spring
     out.dissipated_energy_J =
         -detail::work_J(in, out.work_force_N, work_torque_i, work_torque_j, dt_s) +
         previous_tangential_energy;
@@ -212,19 +223,23 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
     force_velocity +=
         (dt_s / (dt_s + history.time_step_s)) * (contact_velocity - history.contact_velocity_m_s);
   }
-  // Onset within this step: the fraction phi of the step spent in contact sets the tangential
-  // displacement (v_t phi dt) and the dashpot weight phi + 1/2 that gives the dashpot impulse
-  // since the onset (the previous evaluation saw no contact).
+  // Onset within this step, a fraction phi of it in contact (the previous evaluation saw
+  // none): the tangential displacement is v_t phi dt; the dashpots take the weight phi + 1/2,
+  // which gives their impulse since the onset, and the springs the weight (1 + phi)/2, which
+  // makes their work over the first two half kicks their energy (no energy error from the kink
+  // of the force at delta = 0).
   double dashpot_weight = 1.0;
+  double spring_weight = 1.0;
   double contact_time_s = dt_s;
   const double approach_m = contact_velocity.dot(n) * dt_s;
   if (resolved && !history.touching && approach_m > delta) {
     const double phi = delta / approach_m;
     dashpot_weight = phi + 0.5;
+    spring_weight = 0.5 * (1.0 + phi);
     contact_time_s = phi * dt_s;
   }
 
-  const double spring_N = p.normal_stiffness_N_m * delta;
+  const double spring_N = spring_weight * p.normal_stiffness_N_m * delta;
   double normal_N = spring_N + dashpot_weight * p.normal_damping_N_s_m * force_velocity.dot(n);
   const bool pressed = p.allow_tension || normal_N > 0.0;
   if (!pressed) normal_N = 0.0;
@@ -251,7 +266,7 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
   out.torque_j_Nm = lever_j * n.cross(tangential_force);
   const Vec3 spring_force = pressed ? Vec3(-spring_N * n) : Vec3::Zero();
   const Vec3 non_spring_force = out.force_i_N - spring_force;
-  const double normal_energy = pressed ? 0.5 * spring_N * delta : 0.0;
+  const double normal_energy = pressed ? 0.5 * p.normal_stiffness_N_m * delta * delta : 0.0;
   const double tangential_energy = 0.5 * k_s * displacement.squaredNorm();
   out.stored_energy_J = normal_energy + tangential_energy;
 
@@ -269,7 +284,8 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
         history.pressed ? p.normal_stiffness_N_m * history.overlap_m : 0.0;
     const double previous_energy =
         history.pressed ? 0.5 * previous_spring_N * history.overlap_m : 0.0;
-    const Vec3 mean_spring_force = -0.5 * (previous_spring_N + (pressed ? spring_N : 0.0)) * n;
+    const double spring_now_N = pressed ? p.normal_stiffness_N_m * delta : 0.0;
+    const Vec3 mean_spring_force = -0.5 * (previous_spring_N + spring_now_N) * n;
     dissipated +=
         -dt_s * mean_spring_force.dot(in.centre_velocity_m_s) - (normal_energy - previous_energy);
   }
