@@ -48,8 +48,8 @@ class CouetteFlow {
     require_finite("CouetteFlow::z_lower_m", p.z_lower_m);
     require_finite("CouetteFlow::z_upper_m", p.z_upper_m);
     if (!(p.z_upper_m > p.z_lower_m)) {
-      throw InvalidArgument("CouetteFlow::z_upper_m", detail::format_value(p.z_upper_m),
-                            "a value > z_lower_m = " + detail::format_value(p.z_lower_m));
+      throw InvalidArgument("CouetteFlow::z_upper_m", mrfluid::detail::format_value(p.z_upper_m),
+                            "a value > z_lower_m = " + mrfluid::detail::format_value(p.z_lower_m));
     }
     if (p.develops_from_rest) {
       require_positive("CouetteFlow::kinematic_viscosity_m2_s", p.kinematic_viscosity_m2_s);

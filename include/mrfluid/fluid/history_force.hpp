@@ -49,22 +49,20 @@
 
 namespace mrfluid::fluid {
 
-namespace detail {
 /// N zero vectors (Eigen leaves a default-constructed Vec3 uninitialised).
 template <std::size_t N>
-[[nodiscard]] std::array<Vec3, N> zero_vectors() noexcept {
+[[nodiscard]] std::array<Vec3, N> zero_vector_array() noexcept {
   std::array<Vec3, N> a;
   for (auto& v : a) v.setZero();
   return a;
 }
-}  // namespace detail
 
 /// Per-particle memory of the history force: W - 1 window increments, M tail modes.
 template <std::size_t Window, std::size_t Tail>
 struct BassetHistoryState {
   static constexpr std::size_t ring_size = Window > 1 ? Window - 1 : 1;
-  std::array<Vec3, ring_size> window_increment_m_s = detail::zero_vectors<ring_size>();  ///< Delta w
-  std::array<Vec3, Tail> tail_mode_m_s15 = detail::zero_vectors<Tail>();  ///< tail modes [m s^-3/2]
+  std::array<Vec3, ring_size> window_increment_m_s = zero_vector_array<ring_size>();  ///< Delta w
+  std::array<Vec3, Tail> tail_mode_m_s15 = zero_vector_array<Tail>();  ///< tail modes [m s^-3/2]
   Vec3 committed_slip_m_s = Vec3::Zero();    ///< w at the newest committed node
   Vec3 provisional_slip_m_s = Vec3::Zero();  ///< w at the node of the latest evaluation
   std::uint64_t provisional_step = 0;        ///< step of that evaluation

@@ -45,8 +45,8 @@ struct LubricationGaps {
     require_positive(who_min, minimum_gap_m);
     require_finite(who_max, maximum_gap_m);
     if (!(maximum_gap_m > minimum_gap_m)) {
-      throw InvalidArgument(who_max, detail::format_value(maximum_gap_m),
-                            "a gap > minimum_gap_m = " + detail::format_value(minimum_gap_m) + " m");
+      throw InvalidArgument(who_max, mrfluid::detail::format_value(maximum_gap_m),
+                            "a gap > minimum_gap_m = " + mrfluid::detail::format_value(minimum_gap_m) + " m");
     }
   }
   /// 2 h_min / (6 pi mu max_i R_i^2 / m_i) [s]: the explicit stability bound.
