@@ -30,8 +30,10 @@ Particles lattice(Index n, unsigned seed = 1) {
   for (Index k = 0; k < n; ++k) {
     const Vec3 site(static_cast<double>(k % side), static_cast<double>((k / side) % side),
                     static_cast<double>(k / (side * side)));
-    p.add({.position_m = spacing * site + Vec3(jitter(rng), jitter(rng), jitter(rng)), .radius_m = kA,
-           .density_kg_m3 = 7870.0, .relative_permeability = 3000.0});
+    p.add({.position_m = spacing * site + Vec3(jitter(rng), jitter(rng), jitter(rng)),
+           .radius_m = kA,
+           .density_kg_m3 = 7870.0,
+           .relative_permeability = 3000.0});
   }
   return p;
 }
@@ -85,22 +87,41 @@ void mutual_solve(benchmark::State& state, MutualSolver solver, bool warm) {
       for (Vec3& x : p.position()) x += Vec3(step(rng), step(rng), step(rng));
       state.ResumeTiming();
     }
-    const MutualSolveReport r = solve.solve(law, sum, p, kOpen, external, previous, moments, local, params);
+    const MutualSolveReport r =
+        solve.solve(law, sum, p, kOpen, external, previous, moments, local, params);
     iterations += static_cast<double>(r.iterations);
     if (warm) previous = moments;
     benchmark::DoNotOptimize(moments.data());
   }
-  state.counters["cg_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["cg_iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(n));
 }
 
-void BM_MutualSolve_Direct(benchmark::State& state) { mutual_solve(state, MutualSolver::direct, false); }
-BENCHMARK(BM_MutualSolve_Direct)->Arg(100)->Arg(362)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
+void BM_MutualSolve_Direct(benchmark::State& state) {
+  mutual_solve(state, MutualSolver::direct, false);
+}
+BENCHMARK(BM_MutualSolve_Direct)
+    ->Arg(100)
+    ->Arg(362)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
 
-void BM_MutualSolve_CG_Cold(benchmark::State& state) { mutual_solve(state, MutualSolver::conjugate_gradient, false); }
-BENCHMARK(BM_MutualSolve_CG_Cold)->Arg(100)->Arg(362)->Arg(1000)->Arg(4000)->Arg(10000)->Unit(benchmark::kMillisecond);
+void BM_MutualSolve_CG_Cold(benchmark::State& state) {
+  mutual_solve(state, MutualSolver::conjugate_gradient, false);
+}
+BENCHMARK(BM_MutualSolve_CG_Cold)
+    ->Arg(100)
+    ->Arg(362)
+    ->Arg(1000)
+    ->Arg(4000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
 
-void BM_MutualSolve_CG_Warm(benchmark::State& state) { mutual_solve(state, MutualSolver::conjugate_gradient, true); }
+void BM_MutualSolve_CG_Warm(benchmark::State& state) {
+  mutual_solve(state, MutualSolver::conjugate_gradient, true);
+}
 BENCHMARK(BM_MutualSolve_CG_Warm)->Arg(362)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
 
 /// The pair-force pass of the isolated sum (all N (N-1)/2 pairs).
@@ -146,7 +167,9 @@ void BM_PaperScene_MutualDipoles(benchmark::State& state) {
                     static_cast<double>(k / 64) + 0.5);
     p.add({.position_m = site.cwiseProduct(Vec3(1e-4 / 8, 1e-4 / 8, 1e-4 / 6)) +
                          Vec3(jitter(rng), jitter(rng), jitter(rng)),
-           .radius_m = kA, .density_kg_m3 = 7870.0, .relative_permeability = 3000.0});
+           .radius_m = kA,
+           .density_kg_m3 = 7870.0,
+           .relative_permeability = 3000.0});
   }
   const Domain cell{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
   MutualDipoles<CuboidMagnets> model{paper_magnets(0.3)};
@@ -164,7 +187,8 @@ void BM_PaperScene_MutualDipoles(benchmark::State& state) {
     iterations += static_cast<double>(model.last_solve().iterations);
     benchmark::DoNotOptimize(out.stored_energy_J);
   }
-  state.counters["cg_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["cg_iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
   state.counters["method_direct"] = model.last_solve().method == MutualSolver::direct ? 1.0 : 0.0;
 }
 BENCHMARK(BM_PaperScene_MutualDipoles)->Unit(benchmark::kMillisecond);

@@ -22,9 +22,9 @@ using namespace mrfluid::magnetic;
 namespace {
 constexpr double kPi = constants::pi;
 constexpr double kMu0 = constants::mu0;
-constexpr double kA = 5e-6;              // radius [m] (Table 1: d = 10 um)
-constexpr double kDensity = 7870.0;      // carbonyl iron [kg/m^3]
-constexpr double kViscosity = 0.01;      // mineral oil [Pa s]
+constexpr double kA = 5e-6;          // radius [m] (Table 1: d = 10 um)
+constexpr double kDensity = 7870.0;  // carbonyl iron [kg/m^3]
+constexpr double kViscosity = 0.01;  // mineral oil [Pa s]
 constexpr double kMuR = 3000.0;
 const double kBeta = (kMuR - 1) / (kMuR + 2);
 const double kAlpha = 4 * kPi * kA * kA * kA * kBeta;
@@ -34,7 +34,8 @@ struct StokesDrag {
   double viscosity_Pa_s = kViscosity;
   [[nodiscard]] LinearDrag linear_drag(const Particles& p, Index i, const StepContext&) const {
     const double a = p.radius()[i];
-    return LinearDrag{6 * kPi * viscosity_Pa_s * a, 8 * kPi * viscosity_Pa_s * a * a * a, Vec3::Zero(), Vec3::Zero()};
+    return LinearDrag{6 * kPi * viscosity_Pa_s * a, 8 * kPi * viscosity_Pa_s * a * a * a,
+                      Vec3::Zero(), Vec3::Zero()};
   }
 };
 
@@ -56,9 +57,15 @@ const Domain kBox{Vec3::Constant(-2e-4), Vec3::Constant(2e-4), {false, false, fa
 
 Particles pair_along_z(double r0, double mass_kg = 0.0) {
   Particles p;
-  p.add({.position_m = Vec3(0, 0, -0.5 * r0), .radius_m = kA, .density_kg_m3 = kDensity, .mass_kg = mass_kg,
+  p.add({.position_m = Vec3(0, 0, -0.5 * r0),
+         .radius_m = kA,
+         .density_kg_m3 = kDensity,
+         .mass_kg = mass_kg,
          .relative_permeability = kMuR});
-  p.add({.position_m = Vec3(0, 0, 0.5 * r0), .radius_m = kA, .density_kg_m3 = kDensity, .mass_kg = mass_kg,
+  p.add({.position_m = Vec3(0, 0, 0.5 * r0),
+         .radius_m = kA,
+         .density_kg_m3 = kDensity,
+         .mass_kg = mass_kg,
          .relative_permeability = kMuR});
   return p;
 }
@@ -66,7 +73,9 @@ Particles pair_along_z(double r0, double mass_kg = 0.0) {
 /// Runs until the centres are 2a apart; returns the contact time, interpolated within the step.
 template <class Sim>
 double time_to_contact(Sim& sim, std::uint64_t max_steps) {
-  auto distance = [&] { return (sim.particles().position()[1] - sim.particles().position()[0]).norm(); };
+  auto distance = [&] {
+    return (sim.particles().position()[1] - sim.particles().position()[0]).norm();
+  };
   double before = distance();
   for (std::uint64_t k = 0; k < max_steps; ++k) {
     const double t0 = sim.time_s();
@@ -85,14 +94,18 @@ double mutual_attraction(double r, double h0) {
 }
 }  // namespace
 
-TEST_CASE("a lone sphere in the paper's magnets is pulled to the nearer wall with F = mu0 (m . grad) H") {
+TEST_CASE(
+    "a lone sphere in the paper's magnets is pulled to the nearer wall with F = mu0 (m . grad) H") {
   for (double polarization : {0.1, 0.3, 0.5}) {
     const auto magnets = paper_magnets(polarization);
     const Domain cell{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
     for (const Vec3& x : {Vec3(5e-5, 5e-5, 2e-5), Vec3(3e-5, 7e-5, 2.5e-5), Vec3(5e-5, 5e-5, 8e-5),
                           Vec3(6e-5, 4e-5, 9e-5), Vec3(1e-5, 9e-5, 6e-6)}) {
       Particles p;
-      p.add({.position_m = x, .radius_m = kA, .density_kg_m3 = kDensity, .relative_permeability = kMuR});
+      p.add({.position_m = x,
+             .radius_m = kA,
+             .density_kg_m3 = kDensity,
+             .relative_permeability = kMuR});
       MutualDipoles<CuboidMagnets> model{magnets};
       std::vector<Vec3> force(1, Vec3::Zero()), torque(1, Vec3::Zero()), moment(1, Vec3::Zero());
       FlagBuffer flags;
@@ -139,7 +152,8 @@ TEST_CASE("two spheres head to tail under drag and inertia meet when an independ
     auto add = [](const std::array<double, 2>& a, const std::array<double, 2>& b, double c) {
       return std::array<double, 2>{a[0] + c * b[0], a[1] + c * b[1]};
     };
-    const auto k1 = rhs(s), k2 = rhs(add(s, k1, h / 2)), k3 = rhs(add(s, k2, h / 2)), k4 = rhs(add(s, k3, h));
+    const auto k1 = rhs(s), k2 = rhs(add(s, k1, h / 2)), k3 = rhs(add(s, k2, h / 2)),
+               k4 = rhs(add(s, k3, h));
     const std::array<double, 2> next{s[0] + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
                                      s[1] + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])};
     if (next[0] <= 2 * kA) {
@@ -149,7 +163,8 @@ TEST_CASE("two spheres head to tail under drag and inertia meet when an independ
     s = next;
     t += h;
   }
-  MESSAGE("contact: simulation " << t_sim << " s, ODE " << t << " s, relative difference " << (t_sim - t) / t);
+  MESSAGE("contact: simulation " << t_sim << " s, ODE " << t << " s, relative difference "
+                                 << (t_sim - t) / t);
   CHECK(t_sim == doctest::Approx(t).epsilon(1e-6));
   // The overdamped limit of the same model would be noticeably different: inertia matters here.
   CHECK(mass / gamma > 0.03 * t);
@@ -158,30 +173,36 @@ TEST_CASE("two spheres head to tail under drag and inertia meet when an independ
         1e-9 * sim.particles().velocity()[0].norm());
 }
 
-TEST_CASE("overdamped fixed dipoles head to tail meet at t = mu (r0^5/a^5 - 32) / (40 mu0 beta^2 H0^2)") {
+TEST_CASE(
+    "overdamped fixed dipoles head to tail meet at t = mu (r0^5/a^5 - 32) / (40 mu0 beta^2 H0^2)") {
   const double h0 = 5e4, r0 = 4 * kA;
-  const double closed_form = kViscosity * (std::pow(r0 / kA, 5) - 32) / (40 * kMu0 * kBeta * kBeta * h0 * h0);
+  const double closed_form =
+      kViscosity * (std::pow(r0 / kA, 5) - 32) / (40 * kMu0 * kBeta * kBeta * h0 * h0);
   // Negligible inertia: m / gamma = 1e-22 / 9.4e-7 s, far below dt; the exact exponential kick
   // then sets v = F / gamma each step.
   Particles p = pair_along_z(r0, 1e-22);
   using Physics = Forces<FixedInducedDipoles<UniformField>, StokesDrag>;
   const double dt = closed_form / 4e4;
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
-      p, kBox, Physics{FixedInducedDipoles<UniformField>{UniformField(Vec3(0, 0, h0))}, StokesDrag{}},
+      p, kBox,
+      Physics{FixedInducedDipoles<UniformField>{UniformField(Vec3(0, 0, h0))}, StokesDrag{}},
       SimulationOptions{.time_step_s = dt}};
   const double t_sim = time_to_contact(sim, 100000);
-  MESSAGE("contact: simulation " << t_sim << " s, closed form " << closed_form << " s, relative difference "
+  MESSAGE("contact: simulation " << t_sim << " s, closed form " << closed_form
+                                 << " s, relative difference "
                                  << (t_sim - closed_form) / closed_form);
   CHECK(t_sim == doctest::Approx(closed_form).epsilon(1e-4));  // first order in dt: 2.5e-5
 }
 
-TEST_CASE("magnetics composes with a contact law and drag: a touching pair settles at k delta = F_mag") {
+TEST_CASE(
+    "magnetics composes with a contact law and drag: a touching pair settles at k delta = F_mag") {
   const double h0 = 2e4, stiffness = 3.0;
   Particles p = pair_along_z(2.2 * kA);
   using Physics = Forces<ContactSpring, MutualDipoles<UniformField>, StokesDrag>;
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
       p, kBox,
-      Physics{ContactSpring{stiffness}, MutualDipoles<UniformField>{UniformField(Vec3(0, 0, h0))}, StokesDrag{}},
+      Physics{ContactSpring{stiffness}, MutualDipoles<UniformField>{UniformField(Vec3(0, 0, h0))},
+              StokesDrag{}},
       SimulationOptions{.time_step_s = 1e-8}};
   sim.run(30000);
   const double r = (sim.particles().position()[1] - sim.particles().position()[0]).norm();
@@ -197,14 +218,17 @@ TEST_CASE("magnetics composes with a contact law and drag: a touching pair settl
   CHECK(sim.particles().velocity()[0].norm() < 1e-9);
   // The magnetic energy is in the ledger: U = -(mu0/2) sum m . H0, plus the spring's.
   const double m = sim.particles().magnetic_moment()[0].z();
-  CHECK(sim.energy().stored_J ==
-        doctest::Approx(-kMu0 * m * h0 + 0.5 * stiffness * overlap_ref * overlap_ref).epsilon(1e-6));
+  CHECK(
+      sim.energy().stored_J ==
+      doctest::Approx(-kMu0 * m * h0 + 0.5 * stiffness * overlap_ref * overlap_ref).epsilon(1e-6));
 }
 
 TEST_CASE("a mutual solve that does not converge stops the simulation with an error saying so") {
   Particles p;
   for (int k = 0; k < 20; ++k) {
-    p.add({.position_m = Vec3(2.3 * kA * (k % 5), 2.3 * kA * (k / 5), 0), .radius_m = kA, .density_kg_m3 = kDensity,
+    p.add({.position_m = Vec3(2.3 * kA * (k % 5), 2.3 * kA * (k / 5), 0),
+           .radius_m = kA,
+           .density_kg_m3 = kDensity,
            .relative_permeability = kMuR});
   }
   MutualSolverParameters params;

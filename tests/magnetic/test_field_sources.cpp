@@ -65,7 +65,8 @@ class FaceIntegral {
     }
     return jac * sum;
   }
-  Vec3 adapt(const Vec3& o, const Vec3& e1, const Vec3& e2, const Vec3& whole, double tol, int depth) const {
+  Vec3 adapt(const Vec3& o, const Vec3& e1, const Vec3& e2, const Vec3& whole, double tol,
+             int depth) const {
     const Vec3 h1 = 0.5 * e1, h2 = 0.5 * e2;
     const std::array<Vec3, 4> origins{o, o + h1, o + h2, o + h1 + h2};
     std::array<Vec3, 4> parts;
@@ -73,7 +74,8 @@ class FaceIntegral {
     for (int k = 0; k < 4; ++k) sum += (parts[k] = rule(origins[k], h1, h2));
     if ((sum - whole).norm() < tol || depth > 40) return sum;
     Vec3 refined = Vec3::Zero();
-    for (int k = 0; k < 4; ++k) refined += adapt(origins[k], h1, h2, parts[k], 0.5 * tol, depth + 1);
+    for (int k = 0; k < 4; ++k)
+      refined += adapt(origins[k], h1, h2, parts[k], 0.5 * tol, depth + 1);
     return refined;
   }
   Vec3 x_;
@@ -94,7 +96,8 @@ Vec3 quadrature_H(const Vec3& c, const Vec3& s, const Vec3& J, const Vec3& x) {
       o[k] = c[k] + side * half[k];
       const Vec3 e1 = s[a] * Vec3::Unit(a), e2 = s[b] * Vec3::Unit(b);
       const double sigma = side * M[k];  // sigma = M . n_outward
-      h += sigma / (4.0 * constants::pi) * integral(o, e1, e2, 1e-12 * M.norm() * 4.0 * constants::pi / std::abs(sigma));
+      h += sigma / (4.0 * constants::pi) *
+           integral(o, e1, e2, 1e-12 * M.norm() * 4.0 * constants::pi / std::abs(sigma));
     }
   }
   return h;
@@ -114,16 +117,16 @@ TEST_CASE("cuboid field agrees with a quadrature of the surface charges to 1e-8 
   const std::vector<Vec3> polarizations{Vec3(0, 0, 0.3), Vec3(0.5, 0, 0), Vec3(0.1, -0.2, 0.25)};
   const double d = 1e-7;  // 1e-3 of the thickness
   const std::vector<Vec3> points{
-      Vec3(2e-5, -3e-5, 1e-5),                                   // inside
-      Vec3(3e-4, 1e-4, 2e-4),                                    // outside, far
-      Vec3(1e-5, 2e-5, kHalf.z() + d),                           // just above the top face
-      Vec3(1e-5, 2e-5, kHalf.z() - d),                           // just below it, inside
-      Vec3(-kHalf.x() - d, 4e-5, -1e-5),                         // beside a side face
-      Vec3(kHalf.x() + d, 3e-5, kHalf.z() + d),                  // near an edge, outside
-      Vec3(kHalf.x() - d, -3e-5, kHalf.z() - d),                 // near an edge, inside
+      Vec3(2e-5, -3e-5, 1e-5),                                    // inside
+      Vec3(3e-4, 1e-4, 2e-4),                                     // outside, far
+      Vec3(1e-5, 2e-5, kHalf.z() + d),                            // just above the top face
+      Vec3(1e-5, 2e-5, kHalf.z() - d),                            // just below it, inside
+      Vec3(-kHalf.x() - d, 4e-5, -1e-5),                          // beside a side face
+      Vec3(kHalf.x() + d, 3e-5, kHalf.z() + d),                   // near an edge, outside
+      Vec3(kHalf.x() - d, -3e-5, kHalf.z() - d),                  // near an edge, inside
       Vec3(kHalf.x() + 2 * d, kHalf.y() + d, kHalf.z() + 3 * d),  // near a corner
-      Vec3(kHalf.x() + d, 2e-4, kHalf.z() - d),                  // near an edge's extension
-      Vec3(1.2e-4, -1.5e-4, 3e-5)};                              // outside, diagonal
+      Vec3(kHalf.x() + d, 2e-4, kHalf.z() - d),                   // near an edge's extension
+      Vec3(1.2e-4, -1.5e-4, 3e-5)};                               // outside, diagonal
   for (const Vec3& J : polarizations) {
     const CuboidMagnet magnet(kCentre, kSides, J);
     for (const Vec3& x : points) {
@@ -159,8 +162,9 @@ TEST_CASE("on-axis field of one magnet matches the closed form; J/3 at the face 
 
 TEST_CASE("div B = 0 and curl H = 0 by finite differences, inside and outside") {
   const CuboidMagnet magnet(Vec3(1e-5, -2e-5, 3e-5), kSides, Vec3(0.1, 0.2, 0.3));
-  const std::vector<Vec3> points{Vec3(3e-4, 1e-4, 2e-4), Vec3(1e-5, 2e-5, 1.2e-4), Vec3(1.3e-4, -1.3e-4, 0),
-                                 Vec3(2e-5, -1e-5, 4e-5), Vec3(-5e-5, 5e-5, 3e-5)};
+  const std::vector<Vec3> points{Vec3(3e-4, 1e-4, 2e-4), Vec3(1e-5, 2e-5, 1.2e-4),
+                                 Vec3(1.3e-4, -1.3e-4, 0), Vec3(2e-5, -1e-5, 4e-5),
+                                 Vec3(-5e-5, 5e-5, 3e-5)};
   const double step = 1e-9;
   for (const Vec3& x : points) {
     Mat3 fd;
@@ -170,21 +174,23 @@ TEST_CASE("div B = 0 and curl H = 0 by finite differences, inside and outside") 
     }
     const double scale = fd.norm();
     CAPTURE(x.transpose());
-    CHECK(std::abs(fd.trace()) < 1e-6 * scale);                 // div H = div B / mu0 (no charge)
-    CHECK((fd - fd.transpose()).norm() < 1e-6 * scale);         // curl H = 0
+    CHECK(std::abs(fd.trace()) < 1e-6 * scale);          // div H = div B / mu0 (no charge)
+    CHECK((fd - fd.transpose()).norm() < 1e-6 * scale);  // curl H = 0
   }
 }
 
 TEST_CASE("the analytic gradient matches fourth-order finite differences") {
   const CuboidMagnet magnet(kCentre, kSides, Vec3(0.2, -0.1, 0.5));
-  const std::vector<Vec3> points{Vec3(3e-4, 1e-4, 2e-4), Vec3(1e-5, 2e-5, 7e-5), Vec3(1.1e-4, 1.05e-4, 5.5e-5),
-                                 Vec3(2e-5, -1e-5, 4e-5), Vec3(5e-5, 5e-5, 1e-4), Vec3(1.1e-4, 3e-4, 6e-5)};
+  const std::vector<Vec3> points{Vec3(3e-4, 1e-4, 2e-4),        Vec3(1e-5, 2e-5, 7e-5),
+                                 Vec3(1.1e-4, 1.05e-4, 5.5e-5), Vec3(2e-5, -1e-5, 4e-5),
+                                 Vec3(5e-5, 5e-5, 1e-4),        Vec3(1.1e-4, 3e-4, 6e-5)};
   const double step = 1e-8;
   for (const Vec3& x : points) {
     Mat3 fd;
     for (int j = 0; j < 3; ++j) {
       const Vec3 e = step * Vec3::Unit(j);
-      fd.col(j) = (8.0 * (magnet.H(x + e) - magnet.H(x - e)) - (magnet.H(x + 2 * e) - magnet.H(x - 2 * e))) /
+      fd.col(j) = (8.0 * (magnet.H(x + e) - magnet.H(x - e)) -
+                   (magnet.H(x + 2 * e) - magnet.H(x - 2 * e))) /
                   (12.0 * step);
     }
     const Mat3 g = magnet.grad_H(x);
@@ -220,7 +226,8 @@ TEST_CASE("across a charged face B_n is continuous and H_n jumps by M") {
     const Vec3 in = on - std::copysign(1e-13, on.z()) * Vec3::UnitZ();
     CHECK(magnet.B(on).z() == doctest::Approx(magnet.B(out).z()).epsilon(1e-7));
     CHECK(magnet.B(in).z() == doctest::Approx(magnet.B(out).z()).epsilon(1e-7));
-    CHECK(magnet.H(out).z() - magnet.H(in).z() == doctest::Approx(J / constants::mu0).epsilon(1e-7));
+    CHECK(magnet.H(out).z() - magnet.H(in).z() ==
+          doctest::Approx(J / constants::mu0).epsilon(1e-7));
   }
 }
 
@@ -253,15 +260,17 @@ TEST_CASE("uniform field and sums of sources superpose fields, gradients and B")
         doctest::Approx(constants::mu0 * (2e4 + magnet.H(inside_point).z()) + 0.3).epsilon(1e-12));
   const FieldAndGradient fg = field_and_gradient(sum, x);
   CHECK((fg.H_A_m - sum.H(x)).norm() <= 1e-12 * fg.H_A_m.norm());
-  CHECK(UniformField::from_flux_density(Vec3(0, 0, 0.1)).H(x).z() == doctest::Approx(0.1 / constants::mu0));
+  CHECK(UniformField::from_flux_density(Vec3(0, 0, 0.1)).H(x).z() ==
+        doctest::Approx(0.1 / constants::mu0));
 }
 
 TEST_CASE("bad magnets and fields are refused, naming the parameter") {
   CHECK_THROWS_WITH_AS(CuboidMagnet(kCentre, Vec3(1e-4, 0.0, 1e-4), Vec3(0, 0, 1)),
                        doctest::Contains("side_lengths_m[1] = 0"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(CuboidMagnet(Vec3(0, NAN, 0), kSides, Vec3(0, 0, 1)), doctest::Contains("centre_m"),
+  CHECK_THROWS_WITH_AS(CuboidMagnet(Vec3(0, NAN, 0), kSides, Vec3(0, 0, 1)),
+                       doctest::Contains("centre_m"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(CuboidMagnet(kCentre, kSides, Vec3(0, 0, INFINITY)),
+                       doctest::Contains("polarization_T"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(UniformField(Vec3(NAN, 0, 0)), doctest::Contains("field_A_m"),
                        InvalidArgument);
-  CHECK_THROWS_WITH_AS(CuboidMagnet(kCentre, kSides, Vec3(0, 0, INFINITY)), doctest::Contains("polarization_T"),
-                       InvalidArgument);
-  CHECK_THROWS_WITH_AS(UniformField(Vec3(NAN, 0, 0)), doctest::Contains("field_A_m"), InvalidArgument);
 }

@@ -45,7 +45,8 @@ TEST_CASE("an isolated linear sphere has m = 4 pi a^3 beta H0, to round-off") {
     const Vec3 m = law.moment(kRadius, mu_r, h0);
     const Vec3 expected = 4.0 * kPi * std::pow(kRadius, 3) * beta * h0;
     CHECK((m - expected).norm() <= 1e-15 * expected.norm());
-    CHECK(law.polarizability_m3(kRadius, mu_r) == doctest::Approx(4.0 * kPi * std::pow(kRadius, 3) * beta));
+    CHECK(law.polarizability_m3(kRadius, mu_r) ==
+          doctest::Approx(4.0 * kPi * std::pow(kRadius, 3) * beta));
   }
   // The factor-1000 pitfall: chi = mu_r - 1 on the local field, without self-demagnetization.
   const double naive = 4.0 / 3.0 * kPi * std::pow(kRadius, 3) * 2999.0;
@@ -60,7 +61,8 @@ TEST_CASE("linear law: energy is mu0 m^2 / (2 alpha); dW/dm = mu0 H by finite di
   for (int k = 0; k < 3; ++k) {
     const Vec3 e = step * Vec3::Unit(k);
     const double dw = (law.magnetization_energy_J(kRadius, 3000.0, m + e) -
-                       law.magnetization_energy_J(kRadius, 3000.0, m - e)) / (2 * step);
+                       law.magnetization_energy_J(kRadius, 3000.0, m - e)) /
+                      (2 * step);
     CHECK(dw == doctest::Approx(kMu0 * h[k]).epsilon(1e-8));
   }
 }
@@ -84,7 +86,8 @@ TEST_CASE("saturating law: 3 beta H at low field, approaching Ms at high field, 
   // Moment of the sphere: V M along H; non-magnetic and zero-field cases.
   const Vec3 h(0, 3e5, 4e5);
   const Vec3 m = law.moment(kRadius, mu_r, h);
-  CHECK(m.norm() == doctest::Approx(4.0 / 3.0 * kPi * std::pow(kRadius, 3) * fk_bisection(chi0, ms, 5e5)));
+  CHECK(m.norm() ==
+        doctest::Approx(4.0 / 3.0 * kPi * std::pow(kRadius, 3) * fk_bisection(chi0, ms, 5e5)));
   CHECK(m.normalized().isApprox(h.normalized(), 1e-14));
   CHECK(law.moment(kRadius, 1.0, h).norm() == 0.0);
   CHECK(law.moment(kRadius, mu_r, Vec3::Zero()).norm() == 0.0);
@@ -102,7 +105,8 @@ TEST_CASE("saturating law: dm/dH and dW/dm by finite differences") {
     const double step = 1e-6 * magnitude;
     for (int k = 0; k < 3; ++k) {
       const Vec3 e = step * Vec3::Unit(k);
-      const Vec3 fd = (law.moment(kRadius, 3000.0, h + e) - law.moment(kRadius, 3000.0, h - e)) / (2 * step);
+      const Vec3 fd =
+          (law.moment(kRadius, 3000.0, h + e) - law.moment(kRadius, 3000.0, h - e)) / (2 * step);
       CAPTURE(magnitude);
       CHECK((r.derivative_times(Vec3::Unit(k)) - fd).norm() <= 1e-7 * r.perpendicular_m3);
     }
@@ -112,7 +116,9 @@ TEST_CASE("saturating law: dm/dH and dW/dm by finite differences") {
     const double saturation_moment = 4.0 / 3.0 * kPi * std::pow(kRadius, 3) * 1.36e6;
     const double dm = 1e-4 * std::min(m.norm(), saturation_moment - m.norm());
     const Vec3 dir = m.normalized();
-    auto w = [&](double s) { return law.magnetization_energy_J(kRadius, 3000.0, m + s * dm * dir); };
+    auto w = [&](double s) {
+      return law.magnetization_energy_J(kRadius, 3000.0, m + s * dm * dir);
+    };
     const double dw = (8.0 * (w(1) - w(-1)) - (w(2) - w(-2))) / (12.0 * dm);
     CHECK(dw == doctest::Approx(kMu0 * magnitude).epsilon(1e-6));
     // The square root of the response, applied twice, is the response.
@@ -144,8 +150,9 @@ TEST_CASE("pair force: PHYSICS.md formula, antisymmetry, and minus the energy gr
     const Vec3 mi = 1e-10 * random_unit(rng), mj = 2e-10 * random_unit(rng);
     const double d = r_ij.norm();
     const Vec3 n = r_ij / d;
-    const Vec3 expected = -3.0 * kMu0 / (4.0 * kPi * std::pow(d, 4)) *
-                          (mi.dot(n) * mj + mj.dot(n) * mi + mi.dot(mj) * n - 5.0 * mi.dot(n) * mj.dot(n) * n);
+    const Vec3 expected =
+        -3.0 * kMu0 / (4.0 * kPi * std::pow(d, 4)) *
+        (mi.dot(n) * mj + mj.dot(n) * mi + mi.dot(mj) * n - 5.0 * mi.dot(n) * mj.dot(n) * n);
     const Vec3 f = dipole_pair_force(r_ij, mi, mj);
     CHECK((f - expected).norm() <= 1e-12 * expected.norm());
     CHECK((dipole_pair_force(-r_ij, mj, mi) + f).norm() <= 1e-12 * f.norm());
@@ -153,10 +160,13 @@ TEST_CASE("pair force: PHYSICS.md formula, antisymmetry, and minus the energy gr
     const double step = 1e-6 * d;
     for (int c = 0; c < 3; ++c) {
       const Vec3 e = step * Vec3::Unit(c);
-      const double du = (dipole_pair_energy(r_ij - e, mi, mj) - dipole_pair_energy(r_ij + e, mi, mj)) / (2 * step);
+      const double du =
+          (dipole_pair_energy(r_ij - e, mi, mj) - dipole_pair_energy(r_ij + e, mi, mj)) /
+          (2 * step);
       CHECK(-du == doctest::Approx(f[c]).epsilon(1e-6).scale(f.norm()));
     }
-    CHECK(dipole_pair_energy(r_ij, mi, mj) == doctest::Approx(-kMu0 * mi.dot(dipole_field(r_ij, mj))));
+    CHECK(dipole_pair_energy(r_ij, mi, mj) ==
+          doctest::Approx(-kMu0 * mi.dot(dipole_field(r_ij, mj))));
   }
 }
 
@@ -166,10 +176,12 @@ TEST_CASE("coaxial moments attract and side-by-side moments repel with the close
   const Vec3 moment = m * along;
   // Coaxial: F_i = +3 mu0 m^2 / (2 pi r^4) n_ij (towards j).
   const Vec3 f_coaxial = dipole_pair_force(r * along, moment, moment);
-  CHECK(f_coaxial.z() == doctest::Approx(3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
+  CHECK(f_coaxial.z() ==
+        doctest::Approx(3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
   CHECK(f_coaxial.head<2>().norm() == 0.0);
   // Side by side: F_i = -3 mu0 m^2 / (4 pi r^4) n_ij (away from j).
   const Vec3 f_side = dipole_pair_force(r * Vec3::UnitX(), moment, moment);
-  CHECK(f_side.x() == doctest::Approx(-3.0 * kMu0 * m * m / (4.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
+  CHECK(f_side.x() ==
+        doctest::Approx(-3.0 * kMu0 * m * m / (4.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
   CHECK(std::abs(f_side.z()) <= 1e-16 * std::abs(f_side.x()));
 }

@@ -1,11 +1,13 @@
-// The dipole models: mutual dipoles against closed forms (pairs, chains), an independent dense
-// solve written here (unequal spheres), the force-energy identity with re-solved moments,
-// solver agreement and warm starts, momentum conservation, error reporting; fixed induced dipoles.
+// The dipole models against closed forms (pairs, chains), an independent dense solve written
+// in the tests (unequal spheres), the force-energy identity with re-solved moments; fixed
+// induced dipoles; non-magnetic particles.
 #include <doctest/doctest.h>
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/saturating_magnetization.hpp>
+
+#include "dipole_test_support.hpp"
 
 #include <cmath>
 #include <random>
@@ -14,101 +16,10 @@
 
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
+using namespace mrfluid::magnetic::test_support;
 
-namespace {
-constexpr double kPi = constants::pi;
-constexpr double kMu0 = constants::mu0;
-constexpr double kA = 5e-6;  // radius [m]
-
-const Domain kOpen{Vec3::Constant(-1.0), Vec3::Constant(1.0), {false, false, false}};
-
-Index add(Particles& p, const Vec3& x, double radius = kA, double mu_r = 3000.0) {
-  return p.add({.position_m = x, .radius_m = radius, .density_kg_m3 = 7870.0, .relative_permeability = mu_r});
-}
-
-struct Evaluation {
-  std::vector<Vec3> force, torque, moment;
-  double energy_J = 0.0;
-  FlagBuffer flags;
-};
-
-template <class Model>
-Evaluation evaluate(Model& model, const Particles& p, const Domain& d = kOpen) {
-  Evaluation e;
-  e.force.assign(p.size(), Vec3::Zero());
-  e.torque.assign(p.size(), Vec3::Zero());
-  e.moment.assign(p.size(), Vec3::Zero());
-  const StepContext ctx{0.0, 0.0, 0, &d, &e.flags};
-  FieldOutput out{e.force, e.torque, e.moment, 0.0};
-  model.compute_field(p, d, ctx, out);
-  e.energy_J = out.stored_energy_J;
-  return e;
-}
-
-double alpha(double radius, double mu_r) { return 4.0 * kPi * std::pow(radius, 3) * (mu_r - 1) / (mu_r + 2); }
-
-/// Non-overlapping spheres in a cube of side `box` [m], radii in [0.7, 1.3] a, gaps >= 0.2 a.
-Particles random_spheres(Index n, double box, unsigned seed, bool polydisperse = true) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Particles p;
-  while (p.size() < n) {
-    const Vec3 x(box * u(rng), box * u(rng), box * u(rng));
-    const double r = polydisperse ? kA * (0.7 + 0.6 * u(rng)) : kA;
-    bool free = true;
-    for (Index j = 0; j < p.size() && free; ++j) {
-      free = (p.position()[j] - x).norm() > r + p.radius()[j] + 0.2 * kA;
-    }
-    if (free) add(p, x, r, polydisperse ? 1000.0 + 2000.0 * u(rng) : 3000.0);
-  }
-  return p;
-}
-
-/// Gauss elimination with partial pivoting (the test's own dense solver).
-std::vector<double> gauss_solve(std::vector<std::vector<double>> a, std::vector<double> b) {
-  const std::size_t n = b.size();
-  for (std::size_t c = 0; c < n; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < n; ++r)
-      if (std::abs(a[r][c]) > std::abs(a[piv][c])) piv = r;
-    std::swap(a[c], a[piv]);
-    std::swap(b[c], b[piv]);
-    for (std::size_t r = c + 1; r < n; ++r) {
-      const double f = a[r][c] / a[c][c];
-      for (std::size_t k = c; k < n; ++k) a[r][k] -= f * a[c][k];
-      b[r] -= f * b[c];
-    }
-  }
-  std::vector<double> x(n);
-  for (std::size_t r = n; r-- > 0;) {
-    double s = b[r];
-    for (std::size_t k = r + 1; k < n; ++k) s -= a[r][k] * x[k];
-    x[r] = s / a[r][r];
-  }
-  return x;
-}
-
-/// T(r) m / the PHYSICS.md pair force, written independently of the library.
-Vec3 field_of(const Vec3& r, const Vec3& m) {
-  const double d = r.norm();
-  return (3.0 * m.dot(r) * r / std::pow(d, 5) - m / std::pow(d, 3)) / (4.0 * kPi);
-}
-Vec3 force_on_i(const Vec3& r_ij, const Vec3& mi, const Vec3& mj) {
-  const double d = r_ij.norm();
-  const Vec3 n = r_ij / d;
-  return -3.0 * kMu0 / (4.0 * kPi * std::pow(d, 4)) *
-         (mi.dot(n) * mj + mj.dot(n) * mi + mi.dot(mj) * n - 5.0 * mi.dot(n) * mj.dot(n) * n);
-}
-
-MutualSolverParameters with_solver(MutualSolver s, double tol = 1e-12) {
-  MutualSolverParameters p;
-  p.solver = s;
-  p.relative_tolerance = tol;
-  return p;
-}
-}  // namespace
-
-TEST_CASE("an isolated sphere: m = alpha H0, no force in a uniform field, U = -(mu0/2) alpha H0^2") {
+TEST_CASE(
+    "an isolated sphere: m = alpha H0, no force in a uniform field, U = -(mu0/2) alpha H0^2") {
   Particles p;
   add(p, Vec3(1e-5, 0, 0), kA, 3000.0);
   const Vec3 h0(0, 2e4, 9e4);
@@ -118,7 +29,8 @@ TEST_CASE("an isolated sphere: m = alpha H0, no force in a uniform field, U = -(
     CHECK((e.moment[0] - alpha(kA, 3000.0) * h0).norm() <= 1e-15 * e.moment[0].norm());
     CHECK(e.force[0].norm() == 0.0);
     CHECK(e.torque[0].norm() == 0.0);
-    CHECK(e.energy_J == doctest::Approx(-0.5 * kMu0 * alpha(kA, 3000.0) * h0.squaredNorm()).epsilon(1e-14));
+    CHECK(e.energy_J ==
+          doctest::Approx(-0.5 * kMu0 * alpha(kA, 3000.0) * h0.squaredNorm()).epsilon(1e-14));
     CHECK(e.flags.size() == 0);
   }
 }
@@ -140,7 +52,8 @@ TEST_CASE("two equal spheres along and across the field: closed-form moments and
           const double m = alpha(kA, mu_r) * h0 / (1 - 2 * beta * std::pow(kA / r, 3));
           CHECK(e.moment[0].z() == doctest::Approx(m).epsilon(1e-11));
           CHECK(e.moment[1].z() == doctest::Approx(m).epsilon(1e-11));
-          CHECK(e.force[0].z() == doctest::Approx(3 * kMu0 * m * m / (2 * kPi * std::pow(r, 4))).epsilon(1e-10));
+          CHECK(e.force[0].z() ==
+                doctest::Approx(3 * kMu0 * m * m / (2 * kPi * std::pow(r, 4))).epsilon(1e-10));
           CHECK(e.force[1].z() == doctest::Approx(-e.force[0].z()).epsilon(1e-12));
           CHECK(e.energy_J == doctest::Approx(-kMu0 * m * h0).epsilon(1e-11));
         }
@@ -152,7 +65,8 @@ TEST_CASE("two equal spheres along and across the field: closed-form moments and
           const Evaluation e = evaluate(model, p);
           const double m = alpha(kA, mu_r) * h0 / (1 + beta * std::pow(kA / r, 3));
           CHECK(e.moment[0].z() == doctest::Approx(m).epsilon(1e-11));
-          CHECK(e.force[0].x() == doctest::Approx(-3 * kMu0 * m * m / (4 * kPi * std::pow(r, 4))).epsilon(1e-10));
+          CHECK(e.force[0].x() ==
+                doctest::Approx(-3 * kMu0 * m * m / (4 * kPi * std::pow(r, 4))).epsilon(1e-10));
           CHECK(e.force[1].x() == doctest::Approx(-e.force[0].x()).epsilon(1e-12));
         }
       }
@@ -167,14 +81,16 @@ TEST_CASE("unequal spheres: pair closed form and a three-sphere dense solve writ
     Particles p;
     add(p, Vec3(0, 0, 0), a1, mu1);
     add(p, Vec3(0, 0, r), a2, mu2);
-    MutualDipoles<UniformField> model{UniformField(Vec3(0, 0, h0)), {}, with_solver(MutualSolver::direct)};
+    MutualDipoles<UniformField> model{
+        UniformField(Vec3(0, 0, h0)), {}, with_solver(MutualSolver::direct)};
     const Evaluation e = evaluate(model, p);
     const double t = 2.0 / (4 * kPi * r * r * r), al1 = alpha(a1, mu1), al2 = alpha(a2, mu2);
     const double m1 = al1 * h0 * (1 + al2 * t) / (1 - al1 * al2 * t * t);
     const double m2 = al2 * h0 * (1 + al1 * t) / (1 - al1 * al2 * t * t);
     CHECK(e.moment[0].z() == doctest::Approx(m1).epsilon(1e-12));
     CHECK(e.moment[1].z() == doctest::Approx(m2).epsilon(1e-12));
-    CHECK(e.force[0].z() == doctest::Approx(3 * kMu0 * m1 * m2 / (2 * kPi * std::pow(r, 4))).epsilon(1e-11));
+    CHECK(e.force[0].z() ==
+          doctest::Approx(3 * kMu0 * m1 * m2 / (2 * kPi * std::pow(r, 4))).epsilon(1e-11));
   }
   // Three spheres in general position in an oblique field: 9 x 9 system m = A (H0 + T m).
   const std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(1.1e-5, 2e-6, 3e-6), Vec3(-2e-6, 9e-6, 8e-6)};
@@ -188,7 +104,8 @@ TEST_CASE("unequal spheres: pair closed form and a three-sphere dense solve writ
       b[3 * i + k] = field[k];
       for (int j = 0; j < 3; ++j) {
         if (j == i) continue;
-        for (int l = 0; l < 3; ++l) a[3 * i + k][3 * j + l] -= field_of(x[i] - x[j], Vec3::Unit(l))[k];
+        for (int l = 0; l < 3; ++l)
+          a[3 * i + k][3 * j + l] -= field_of(x[i] - x[j], Vec3::Unit(l))[k];
       }
     }
   }
@@ -212,7 +129,9 @@ TEST_CASE("unequal spheres: pair closed form and a three-sphere dense solve writ
   }
 }
 
-TEST_CASE("chains of touching spheres approach the infinite-chain moment alpha H0 / (1 - beta zeta(3)/2)") {
+TEST_CASE(
+    "chains of touching spheres approach the infinite-chain moment alpha H0 / (1 - beta "
+    "zeta(3)/2)") {
   const double h0 = 1e4, beta = clausius_mossotti_factor(3000.0);
   const double along_limit = 1.0 / (1.0 - beta * constants::zeta3 / 2.0);
   const double across_limit = 1.0 / (1.0 + beta * constants::zeta3 / 4.0);
@@ -224,10 +143,12 @@ TEST_CASE("chains of touching spheres approach the infinite-chain moment alpha H
       add(along, Vec3(0, 0, 2.0 * kA * static_cast<double>(k)));
       add(across, Vec3(2.0 * kA * static_cast<double>(k), 0, 0));
     }
-    MutualDipoles<UniformField> model{UniformField(Vec3(0, 0, h0)), {}, with_solver(MutualSolver::automatic, 1e-12)};
+    MutualDipoles<UniformField> model{
+        UniformField(Vec3(0, 0, h0)), {}, with_solver(MutualSolver::automatic, 1e-12)};
     const double centre_along = evaluate(model, along).moment[n / 2].z() / (alpha(kA, 3000.0) * h0);
     model.reset_warm_start();
-    const double centre_across = evaluate(model, across).moment[n / 2].z() / (alpha(kA, 3000.0) * h0);
+    const double centre_across =
+        evaluate(model, across).moment[n / 2].z() / (alpha(kA, 3000.0) * h0);
     const double gap = along_limit - centre_along;
     CAPTURE(n);
     CHECK(gap > 0.0);
@@ -235,7 +156,8 @@ TEST_CASE("chains of touching spheres approach the infinite-chain moment alpha H
     previous_gap = gap;
     // The missing tail beyond n/2 neighbours on each side is of order beta / (n/2)^2.
     CHECK(gap / along_limit < 4.0 / std::pow(static_cast<double>(n / 2), 2));
-    CHECK(std::abs(centre_across - across_limit) / across_limit < 2.0 / std::pow(static_cast<double>(n / 2), 2));
+    CHECK(std::abs(centre_across - across_limit) / across_limit <
+          2.0 / std::pow(static_cast<double>(n / 2), 2));
   }
   CHECK(previous_gap / along_limit < 3e-5);
 }
@@ -243,19 +165,21 @@ TEST_CASE("chains of touching spheres approach the infinite-chain moment alpha H
 TEST_CASE("the force is minus the gradient of U = -(mu0/2) sum m . H_ext, moments re-solved") {
   // Four unequal spheres near the lower magnet of the paper's geometry (non-uniform field).
   const auto magnets = paper_magnets(0.3);
-  const std::vector<Vec3> x{Vec3(4e-5, 5e-5, 1.2e-5), Vec3(5.1e-5, 5.3e-5, 1.8e-5), Vec3(4.4e-5, 6.3e-5, 1.0e-5),
-                            Vec3(3.2e-5, 4.1e-5, 2.2e-5)};
+  const std::vector<Vec3> x{Vec3(4e-5, 5e-5, 1.2e-5), Vec3(5.1e-5, 5.3e-5, 1.8e-5),
+                            Vec3(4.4e-5, 6.3e-5, 1.0e-5), Vec3(3.2e-5, 4.1e-5, 2.2e-5)};
   const std::vector<double> radius{5e-6, 4e-6, 4.5e-6, 3.5e-6}, mu_r{3000.0, 800.0, 2000.0, 3000.0};
   auto build = [&](Index moved, int axis, double shift) {
     Particles p;
-    for (Index i = 0; i < x.size(); ++i) add(p, x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis), radius[i], mu_r[i]);
+    for (Index i = 0; i < x.size(); ++i)
+      add(p, x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis), radius[i], mu_r[i]);
     return p;
   };
   auto energy = [&](const Particles& p) {  // the test's own U from the re-solved moments
     MutualDipoles<CuboidMagnets> model{magnets, {}, with_solver(MutualSolver::direct)};
     const Evaluation e = evaluate(model, p);
     double u = 0.0;
-    for (Index i = 0; i < p.size(); ++i) u -= 0.5 * kMu0 * e.moment[i].dot(magnets.H(p.position()[i]));
+    for (Index i = 0; i < p.size(); ++i)
+      u -= 0.5 * kMu0 * e.moment[i].dot(magnets.H(p.position()[i]));
     CHECK(e.energy_J == doctest::Approx(u).epsilon(1e-12));
     return u;
   };
@@ -275,135 +199,13 @@ TEST_CASE("the force is minus the gradient of U = -(mu0/2) sum m . H_ext, moment
   }
 }
 
-TEST_CASE("saturating mutual pair: moments against a scalar solve written in the test") {
-  const double ms = 1.36e6, r = 2.2 * kA, chi0 = 2999.0, volume = 4.0 / 3.0 * kPi * std::pow(kA, 3);
-  auto fk = [&](double h) {  // M(h) by bisection on M = chi0 Ms (h - M/3) / (Ms + chi0 (h - M/3))
-    double lo = 0.0, hi = std::min(ms, 3.0 * h);
-    for (int it = 0; it < 200; ++it) {
-      const double m = 0.5 * (lo + hi), u = h - m / 3.0;
-      (chi0 * ms * u / (ms + chi0 * u) > m ? lo : hi) = m;
-    }
-    return 0.5 * (lo + hi);
-  };
-  for (double h0 : {1e3, 3e4, 3e5, 3e6, 3e7}) {
-    // Symmetric coaxial pair: m = V M(H0 + 2 m / (4 pi r^3)), a scalar fixed point: bisection on m.
-    double lo = 0.0, hi = volume * ms;
-    for (int it = 0; it < 200; ++it) {
-      const double m = 0.5 * (lo + hi);
-      (volume * fk(h0 + 2.0 * m / (4 * kPi * r * r * r)) > m ? lo : hi) = m;
-    }
-    const double m_ref = 0.5 * (lo + hi);
-    for (MutualSolver solver : {MutualSolver::direct, MutualSolver::conjugate_gradient}) {
-      Particles p;
-      add(p, Vec3(0, 0, 0));
-      add(p, Vec3(0, 0, r));
-      MutualDipoles<UniformField, FrohlichKennelly> model{UniformField(Vec3(0, 0, h0)), FrohlichKennelly(),
-                                                           with_solver(solver, 1e-12)};
-      const Evaluation e = evaluate(model, p);
-      CAPTURE(h0);
-      CHECK(e.moment[0].z() == doctest::Approx(m_ref).epsilon(1e-9));
-      CHECK(e.moment[1].z() == doctest::Approx(m_ref).epsilon(1e-9));
-      CHECK(e.force[0].z() == doctest::Approx(3 * kMu0 * m_ref * m_ref / (2 * kPi * std::pow(r, 4))).epsilon(1e-8));
-      CHECK(model.last_solve().converged);
-      CHECK(model.last_solve().newton_iterations >= 1);
-      CHECK(e.flags.size() == 0);
-    }
-  }
-}
-
-TEST_CASE("saturating mutual dipoles: the force is minus the gradient of the stored energy") {
-  const auto magnets = paper_magnets(0.5);
-  const std::vector<Vec3> x{Vec3(4e-5, 5e-5, 8e-6), Vec3(4.6e-5, 5.4e-5, 1.7e-5), Vec3(3.3e-5, 4.4e-5, 1.4e-5)};
-  auto build = [&](Index moved, int axis, double shift) {
-    Particles p;
-    for (Index i = 0; i < x.size(); ++i) add(p, x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis));
-    return p;
-  };
-  // A low Ms so that the particles are well into saturation at 0.5 T.
-  const FrohlichKennelly law({.saturation_magnetization_A_m = 2e5});
-  auto energy = [&](const Particles& p) {
-    MutualDipoles<CuboidMagnets, FrohlichKennelly> model{magnets, law, with_solver(MutualSolver::direct, 1e-13)};
-    return evaluate(model, p).energy_J;
-  };
-  MutualDipoles<CuboidMagnets, FrohlichKennelly> model{magnets, law, with_solver(MutualSolver::direct, 1e-13)};
-  const Evaluation e = evaluate(model, build(0, 0, 0.0));
-  const double saturation_moment = 4.0 / 3.0 * kPi * std::pow(kA, 3) * 2e5;
-  CHECK(e.moment[0].norm() > 0.5 * saturation_moment);
-  double f_max = 0.0;
-  for (const Vec3& f : e.force) f_max = std::max(f_max, f.norm());
-  const double step = 2e-9;
-  for (Index i = 0; i < x.size(); ++i) {
-    for (int axis = 0; axis < 3; ++axis) {
-      const double du = (energy(build(i, axis, step)) - energy(build(i, axis, -step))) / (2 * step);
-      CHECK(std::abs(e.force[i][axis] + du) <= 1e-6 * f_max);
-    }
-  }
-}
-
-TEST_CASE("direct and iterative solves agree to the tolerance; warm starts cut the iterations") {
-  const Particles p = random_spheres(150, 1e-4, 7);
-  const UniformField field(Vec3(1e4, 0, 9e4));
-  MutualDipoles<UniformField> direct{field, {}, with_solver(MutualSolver::direct)};
-  MutualDipoles<UniformField> iterative{field, {}, with_solver(MutualSolver::conjugate_gradient, 1e-10)};
-  const Evaluation ed = evaluate(direct, p);
-  const Evaluation ei = evaluate(iterative, p);
-  double m_max = 0.0, diff = 0.0, f_max = 0.0, f_diff = 0.0;
-  for (Index i = 0; i < p.size(); ++i) {
-    m_max = std::max(m_max, ed.moment[i].norm());
-    diff = std::max(diff, (ed.moment[i] - ei.moment[i]).norm());
-    f_max = std::max(f_max, ed.force[i].norm());
-    f_diff = std::max(f_diff, (ed.force[i] - ei.force[i]).norm());
-  }
-  CHECK(diff <= 1e-8 * m_max);
-  CHECK(f_diff <= 1e-8 * f_max);
-  CHECK(direct.last_solve().relative_residual < 1e-13);
-  CHECK(iterative.last_solve().relative_residual <= 1e-10);
-  const Index cold_iterations = iterative.last_solve().iterations;
-  CHECK(cold_iterations > 5);
-  MESSAGE("cold CG iterations (N = 150, tol 1e-10): " << cold_iterations);
-
-  // Move every particle by 2e-5 a, one time step of the paper's scene (1e-3 m/s x 1e-7 s): the
-  // warm start begins with a residual of that order and needs fewer iterations.
-  Particles moved = p;
-  std::mt19937 rng(11);
-  std::normal_distribution<double> g(0.0, 2e-5 * kA);
-  for (Vec3& x : moved.position()) x += Vec3(g(rng), g(rng), g(rng));
-  evaluate(iterative, moved);
-  const Index warm_iterations = iterative.last_solve().iterations;
-  CHECK(iterative.last_solve().warm_started);
-  CHECK(iterative.last_solve().converged);
-  MutualDipoles<UniformField> cold{field, {}, with_solver(MutualSolver::conjugate_gradient, 1e-10)};
-  evaluate(cold, moved);
-  CHECK_FALSE(cold.last_solve().warm_started);
-  MESSAGE("after a 2e-5 a move: warm " << warm_iterations << ", cold " << cold.last_solve().iterations);
-  CHECK(3 * warm_iterations <= 2 * cold.last_solve().iterations);
-}
-
-TEST_CASE("internal magnetic forces sum to zero (momentum), and no torques") {
-  const Particles p = random_spheres(80, 8e-5, 5);
-  MutualDipoles<UniformField> model{UniformField(Vec3(3e4, -2e4, 8e4))};
-  const Evaluation e = evaluate(model, p);
-  Vec3 total = Vec3::Zero();
-  double scale = 0.0;
-  for (Index i = 0; i < p.size(); ++i) {
-    total += e.force[i];
-    scale += e.force[i].norm();
-    CHECK(e.torque[i].norm() == 0.0);
-  }
-  CHECK(total.norm() <= 1e-13 * scale);
-  FixedInducedDipoles<UniformField> fixed{UniformField(Vec3(3e4, -2e4, 8e4))};
-  const Evaluation f = evaluate(fixed, p);
-  total.setZero();
-  for (const Vec3& force : f.force) total += force;
-  CHECK(total.norm() <= 1e-13 * scale);
-}
-
 TEST_CASE("fixed induced dipoles: moments from the applied field alone, pair forces, F = -grad U") {
   const Vec3 h0(0, 0, 6e4);
   const std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(6e-6, 3e-6, 9e-6), Vec3(-8e-6, 2e-6, 5e-6)};
   auto build = [&](Index moved, int axis, double shift) {
     Particles p;
-    for (Index i = 0; i < x.size(); ++i) add(p, x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis), kA * (1 + 0.1 * i));
+    for (Index i = 0; i < x.size(); ++i)
+      add(p, x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis), kA * (1 + 0.1 * i));
     return p;
   };
   FixedInducedDipoles<UniformField> model{UniformField(h0)};
@@ -421,7 +223,8 @@ TEST_CASE("fixed induced dipoles: moments from the applied field alone, pair for
   for (Index i = 0; i < x.size(); ++i) {
     for (int axis = 0; axis < 3; ++axis) {
       FixedInducedDipoles<UniformField> m1{UniformField(h0)}, m2{UniformField(h0)};
-      const double du = (evaluate(m1, build(i, axis, step)).energy_J - evaluate(m2, build(i, axis, -step)).energy_J) /
+      const double du = (evaluate(m1, build(i, axis, step)).energy_J -
+                         evaluate(m2, build(i, axis, -step)).energy_J) /
                         (2 * step);
       CHECK(e.force[i][axis] == doctest::Approx(-du).epsilon(1e-6).scale(e.force[i].norm()));
     }
@@ -433,63 +236,13 @@ TEST_CASE("non-magnetic particles carry no moment and change nothing") {
   add(p, Vec3(0, 0, 0));
   add(p, Vec3(0, 0, 2.4 * kA), kA, 1.0);
   add(p, Vec3(0, 0, 4.8 * kA));
-  MutualDipoles<UniformField> model{UniformField(Vec3(0, 0, 5e4)), {}, with_solver(MutualSolver::conjugate_gradient)};
+  MutualDipoles<UniformField> model{
+      UniformField(Vec3(0, 0, 5e4)), {}, with_solver(MutualSolver::conjugate_gradient)};
   const Evaluation e = evaluate(model, p);
   CHECK(e.moment[1].norm() == 0.0);
   CHECK(e.force[1].norm() == 0.0);
   const double beta = clausius_mossotti_factor(3000.0), r = 4.8 * kA;
-  CHECK(e.moment[0].z() == doctest::Approx(alpha(kA, 3000.0) * 5e4 / (1 - 2 * beta * std::pow(kA / r, 3))).epsilon(1e-10));
-}
-
-TEST_CASE("non-convergence and loss of definiteness are errors that say so") {
-  const Particles p = random_spheres(60, 6e-5, 3);
-  MutualSolverParameters params = with_solver(MutualSolver::conjugate_gradient, 1e-12);
-  params.max_iterations = 2;
-  MutualDipoles<UniformField> model{UniformField(Vec3(0, 0, 1e5)), {}, params};
-  const Evaluation e = evaluate(model, p);
-  REQUIRE(e.flags.has_error());
-  CHECK(std::string(e.flags[0].cause).find("did not converge") != std::string::npos);
-  CHECK(e.flags[0].value == doctest::Approx(model.last_solve().relative_residual));
-  CHECK(e.flags[0].value > 1e-12);
-  CHECK(model.last_solve().iterations == 2);
-  CHECK_FALSE(model.last_solve().converged);
-
-  // Two spheres at r = a along the field: past the polarization catastrophe (2 beta)^(1/3) a.
-  Particles collapsed;
-  add(collapsed, Vec3(0, 0, 0));
-  add(collapsed, Vec3(0, 0, 1.0 * kA));
-  for (MutualSolver solver : {MutualSolver::direct, MutualSolver::conjugate_gradient}) {
-    MutualDipoles<UniformField> m{UniformField(Vec3(0, 0, 1e5)), {}, with_solver(solver)};
-    const Evaluation c = evaluate(m, collapsed);
-    REQUIRE(c.flags.has_error());
-    CHECK(std::string(c.flags[0].cause).find("not positive definite") != std::string::npos);
-    CHECK_FALSE(m.last_solve().positive_definite);
-  }
-  MutualSolverParameters bad;
-  bad.relative_tolerance = 0.0;
-  CHECK_THROWS_WITH_AS(MutualDipoles<UniformField>(UniformField(), {}, bad),
-                       doctest::Contains("relative_tolerance = 0"), InvalidArgument);
-  bad = MutualSolverParameters{};
-  bad.max_iterations = 0;
-  CHECK_THROWS_WITH_AS(MutualDipoles<UniformField>(UniformField(), {}, bad), doctest::Contains("max_iterations"),
-                       InvalidArgument);
-}
-
-TEST_CASE("checkpoint: a restored model warm-starts exactly like the original") {
-  const Particles p = random_spheres(40, 5e-5, 9);
-  const auto params = with_solver(MutualSolver::conjugate_gradient, 1e-9);
-  MutualDipoles<UniformField> original{UniformField(Vec3(0, 0, 5e4)), {}, params};
-  evaluate(original, p);
-  OutArchive out;
-  original.save(out);
-  MutualDipoles<UniformField> restored{UniformField(Vec3(0, 0, 5e4)), {}, params};
-  InArchive in(out.bytes());
-  restored.load(in);
-  CHECK(in.at_end());
-  Particles moved = p;
-  for (Vec3& x : moved.position()) x.x() += 1e-9;
-  const Evaluation a = evaluate(original, moved);
-  const Evaluation b = evaluate(restored, moved);
-  CHECK(original.last_solve().iterations == restored.last_solve().iterations);
-  for (Index i = 0; i < p.size(); ++i) CHECK(a.moment[i] == b.moment[i]);
+  CHECK(e.moment[0].z() ==
+        doctest::Approx(alpha(kA, 3000.0) * 5e4 / (1 - 2 * beta * std::pow(kA / r, 3)))
+            .epsilon(1e-10));
 }

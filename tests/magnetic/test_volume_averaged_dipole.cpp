@@ -43,7 +43,8 @@ struct GaussLegendre {
   template <class F>
   double integrate(F f, double lo, double hi) const {
     double s = 0.0;
-    for (std::size_t k = 0; k < node.size(); ++k) s += weight[k] * f(0.5 * (lo + hi) + 0.5 * (hi - lo) * node[k]);
+    for (std::size_t k = 0; k < node.size(); ++k)
+      s += weight[k] * f(0.5 * (lo + hi) + 0.5 * (hi - lo) * node[k]);
     return 0.5 * (hi - lo) * s;
   }
 };
@@ -64,20 +65,23 @@ Reference mean_field(double a, double b, double d) {
   const double kink = std::clamp((b * b - a * a - d * d) / (2 * a * d), -1.0, 1.0);
   auto both = [&](auto g) { return rule.integrate(g, -1.0, kink) + rule.integrate(g, kink, 1.0); };
   const double volume = 4.0 / 3.0 * kPi * a * a * a;
-  const double t_zz = -2 * kPi * a * a / volume * both([&](double u) { return (a * u + d) * u * f(u); });
-  const double t_xx = -kPi * a * a * a / volume * both([&](double u) { return (1 - u * u) * f(u); });
+  const double t_zz =
+      -2 * kPi * a * a / volume * both([&](double u) { return (a * u + d) * u * f(u); });
+  const double t_xx =
+      -kPi * a * a * a / volume * both([&](double u) { return (1 - u * u) * f(u); });
   return {t_xx, t_zz - t_xx};
 }
 }  // namespace
 
-TEST_CASE("volume-averaged kernel: the mean field of one uniformly magnetized sphere over another") {
+TEST_CASE(
+    "volume-averaged kernel: the mean field of one uniformly magnetized sphere over another") {
   const VolumeAveragedDipole kernel;
   struct Case {
     double a, b, d;
   };
-  const std::vector<Case> cases{{5, 5, 0.3}, {5, 5, 3.0}, {5, 5, 7.0}, {5, 5, 9.9}, {5, 5, 12.0}, {5, 3, 1.5},
-                                {5, 3, 2.5}, {5, 3, 4.0}, {5, 3, 7.9}, {3, 5, 2.5}, {3, 5, 6.0}, {3, 5, 9.0},
-                                {4, 6, 0.5}, {4, 6, 1.0}};
+  const std::vector<Case> cases{{5, 5, 0.3}, {5, 5, 3.0}, {5, 5, 7.0}, {5, 5, 9.9}, {5, 5, 12.0},
+                                {5, 3, 1.5}, {5, 3, 2.5}, {5, 3, 4.0}, {5, 3, 7.9}, {3, 5, 2.5},
+                                {3, 5, 6.0}, {3, 5, 9.0}, {4, 6, 0.5}, {4, 6, 1.0}};
   for (const Case& c : cases) {
     const double a = c.a * 1e-6, b = c.b * 1e-6, d = c.d * 1e-6;
     const Reference ref = mean_field(a, b, d);
@@ -91,7 +95,8 @@ TEST_CASE("volume-averaged kernel: the mean field of one uniformly magnetized sp
   }
 }
 
-TEST_CASE("volume-averaged kernel: point dipole outside contact, continuous, derivatives consistent") {
+TEST_CASE(
+    "volume-averaged kernel: point dipole outside contact, continuous, derivatives consistent") {
   const VolumeAveragedDipole kernel;
   const PointDipole point;
   for (double r : {2.0 * kA, 2.01 * kA, 3 * kA, 10 * kA}) {
@@ -99,7 +104,8 @@ TEST_CASE("volume-averaged kernel: point dipole outside contact, continuous, der
     CHECK(k.isotropic_per_m3 == p.isotropic_per_m3);
     CHECK(k.axial_slope_per_m4 == p.axial_slope_per_m4);
   }
-  for (const auto& [a, b] : {std::pair{kA, kA}, std::pair{kA, 0.6 * kA}, std::pair{0.7 * kA, 1.2 * kA}}) {
+  for (const auto& [a, b] :
+       {std::pair{kA, kA}, std::pair{kA, 0.6 * kA}, std::pair{0.7 * kA, 1.2 * kA}}) {
     for (double boundary : {a + b, std::abs(a - b)}) {
       if (boundary == 0.0) continue;
       const DipoleCoupling lo = kernel.coupling(boundary * (1 - 1e-9), a, b);
@@ -116,8 +122,10 @@ TEST_CASE("volume-averaged kernel: point dipole outside contact, continuous, der
       const DipoleCoupling k = kernel.coupling(r, a, b);
       const DipoleCoupling up = kernel.coupling(r + h, a, b), down = kernel.coupling(r - h, a, b);
       const double s4 = 1.0 / std::pow(kA, 4);
-      CHECK(k.isotropic_slope_per_m4 == doctest::Approx((up.isotropic_per_m3 - down.isotropic_per_m3) / (2 * h)).scale(s4));
-      CHECK(k.axial_slope_per_m4 == doctest::Approx((up.axial_per_m3 - down.axial_per_m3) / (2 * h)).scale(s4));
+      CHECK(k.isotropic_slope_per_m4 ==
+            doctest::Approx((up.isotropic_per_m3 - down.isotropic_per_m3) / (2 * h)).scale(s4));
+      CHECK(k.axial_slope_per_m4 ==
+            doctest::Approx((up.axial_per_m3 - down.axial_per_m3) / (2 * h)).scale(s4));
     }
   }
   // Concentric equal spheres: the field inside a uniformly magnetized sphere, -m / (3 V).
@@ -126,26 +134,32 @@ TEST_CASE("volume-averaged kernel: point dipole outside contact, continuous, der
   CHECK(std::abs(c.axial_per_m3) < 1e-9 / std::pow(kA, 3));
 }
 
-TEST_CASE("collapsed clusters stay positive definite with the regularised kernel, not with point dipoles") {
+TEST_CASE(
+    "collapsed clusters stay positive definite with the regularised kernel, not with point "
+    "dipoles") {
   const double mu_r = 3000.0, beta = clausius_mossotti_factor(mu_r);
   const Domain open{Vec3::Constant(-1.0), Vec3::Constant(1.0), {false, false, false}};
   struct Shape {
     int nx, ny, nz;
   };
   double worst_condition = 0.0;
-  for (const Shape& shape : {Shape{1, 1, 2}, Shape{1, 1, 6}, Shape{2, 2, 2}, Shape{1, 3, 5}, Shape{3, 3, 3}}) {
+  for (const Shape& shape :
+       {Shape{1, 1, 2}, Shape{1, 1, 6}, Shape{2, 2, 2}, Shape{1, 3, 5}, Shape{3, 3, 3}}) {
     for (double fraction : {0.1, 0.5, 0.8, 0.95, 1.0}) {
       Particles p;
       for (int i = 0; i < shape.nx; ++i)
         for (int j = 0; j < shape.ny; ++j)
           for (int k = 0; k < shape.nz; ++k)
-            p.add({.position_m = fraction * 2 * kA * Vec3(i, j, k), .radius_m = kA, .density_kg_m3 = 7870,
+            p.add({.position_m = fraction * 2 * kA * Vec3(i, j, k),
+                   .radius_m = kA,
+                   .density_kg_m3 = 7870,
                    .relative_permeability = mu_r});
       Eigen::MatrixXd g;
       IsolatedSum<VolumeAveragedDipole>{}.assemble(p, open, g);
       const double alpha = sphere_polarizability_m3(kA, mu_r);
       const Eigen::MatrixXd system = Eigen::MatrixXd::Identity(g.rows(), g.cols()) - alpha * g;
-      const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(system).eigenvalues();
+      const Eigen::VectorXd eig =
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(system).eigenvalues();
       CAPTURE(p.size());
       CAPTURE(fraction);
       CHECK(eig.minCoeff() >= (1 - beta) * (1 - 1e-9));
@@ -155,7 +169,8 @@ TEST_CASE("collapsed clusters stay positive definite with the regularised kernel
       params.solver = MutualSolver::conjugate_gradient;
       MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<VolumeAveragedDipole>> model{
           UniformField(Vec3(0, 0, 1e5)), {}, params};
-      std::vector<Vec3> force(p.size(), Vec3::Zero()), torque(p.size(), Vec3::Zero()), moment(p.size());
+      std::vector<Vec3> force(p.size(), Vec3::Zero()), torque(p.size(), Vec3::Zero()),
+          moment(p.size());
       FlagBuffer flags;
       FieldOutput out{force, torque, moment, 0.0};
       model.compute_field(p, open, StepContext{0, 0, 0, &open, &flags}, out);
@@ -163,7 +178,8 @@ TEST_CASE("collapsed clusters stay positive definite with the regularised kernel
       CHECK_FALSE(flags.has_error());
       double y_sq = 0.0;
       for (const Vec3& m : moment) y_sq += m.squaredNorm() / alpha;
-      CHECK(std::sqrt(y_sq) <= std::sqrt(alpha * static_cast<double>(p.size())) * 1e5 / (1 - beta) * (1 + 1e-9));
+      CHECK(std::sqrt(y_sq) <=
+            std::sqrt(alpha * static_cast<double>(p.size())) * 1e5 / (1 - beta) * (1 + 1e-9));
       if (fraction <= 0.5) {  // the point-dipole system has lost definiteness
         IsolatedSum<PointDipole>{}.assemble(p, open, g);
         const Eigen::MatrixXd point = Eigen::MatrixXd::Identity(g.rows(), g.cols()) - alpha * g;
@@ -185,11 +201,14 @@ TEST_CASE("through overlap the regularised force is minus the gradient of the en
   auto run = [&](Index moved, int axis, double shift, std::vector<Vec3>* force_out) {
     Particles p;
     for (Index i = 0; i < x.size(); ++i) {
-      p.add({.position_m = x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis), .radius_m = radius[i],
-             .density_kg_m3 = 7870, .relative_permeability = 3000});
+      p.add({.position_m = x[i] + (i == moved ? shift : 0.0) * Vec3::Unit(axis),
+             .radius_m = radius[i],
+             .density_kg_m3 = 7870,
+             .relative_permeability = 3000});
     }
     Model model{UniformField(Vec3(2e4, 0, 8e4)), {}, params};
-    std::vector<Vec3> force(p.size(), Vec3::Zero()), torque(p.size(), Vec3::Zero()), moment(p.size());
+    std::vector<Vec3> force(p.size(), Vec3::Zero()), torque(p.size(), Vec3::Zero()),
+        moment(p.size());
     FlagBuffer flags;
     FieldOutput out{force, torque, moment, 0.0};
     model.compute_field(p, open, StepContext{0, 0, 0, &open, &flags}, out);

@@ -76,8 +76,10 @@ inline void unit_cuboid_field(const Vec3& p, const Vec3& half, double floor_sq, 
       // H_x: corners paired over s_y; H_y: corners paired over s_x.
       const double X = p.x() - s * half.x();
       const double Y = p.y() - s * half.y();
-      hx += s * sz * log_ratio(p.y() + half.y(), p.y() - half.y(), std::max(X * X + z_sq, floor_sq));
-      hy += s * sz * log_ratio(p.x() + half.x(), p.x() - half.x(), std::max(Y * Y + z_sq, floor_sq));
+      hx +=
+          s * sz * log_ratio(p.y() + half.y(), p.y() - half.y(), std::max(X * X + z_sq, floor_sq));
+      hy +=
+          s * sz * log_ratio(p.x() + half.x(), p.x() - half.x(), std::max(Y * Y + z_sq, floor_sq));
     }
     for (int ix = 0; ix < 2; ++ix) {
       const double sx = ix == 0 ? 1.0 : -1.0;
@@ -156,7 +158,9 @@ class CuboidMagnet {
     return contains(x) ? Vec3(b + polarization_T_) : b;
   }
   /// G(i, j) = dH_i / dx_j [A/m^2], analytic; symmetric (curl H = 0 for a permanent magnet).
-  [[nodiscard]] Mat3 grad_H(const Vec3& x) const noexcept { return field_and_gradient(x).grad_H_A_m2; }
+  [[nodiscard]] Mat3 grad_H(const Vec3& x) const noexcept {
+    return field_and_gradient(x).grad_H_A_m2;
+  }
   [[nodiscard]] FieldAndGradient field_and_gradient(const Vec3& x) const noexcept {
     FieldAndGradient out;
     evaluate(x, out.H_A_m, &out.grad_H_A_m2);
@@ -177,7 +181,8 @@ class CuboidMagnet {
       const Vec3 half_local(half[axes[0]], half[axes[1]], half[axes[2]]);
       Vec3 h_local;
       Mat3 g_local;
-      detail::unit_cuboid_field(p_local, half_local, floor_sq_, h_local, g != nullptr ? &g_local : nullptr);
+      detail::unit_cuboid_field(p_local, half_local, floor_sq_, h_local,
+                                g != nullptr ? &g_local : nullptr);
       const double magnetization_A_m = polarization_T_[k] / constants::mu0;
       for (int i = 0; i < 3; ++i) {
         h[axes[i]] += magnetization_A_m * h_local[i];

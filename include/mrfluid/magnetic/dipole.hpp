@@ -38,8 +38,8 @@ namespace mrfluid::magnetic {
 
 /// The radial coefficients of a coupling tensor T = A I + B n n^T and their r-derivatives.
 struct DipoleCoupling {
-  double isotropic_per_m3 = 0.0;   ///< A [1/m^3]
-  double axial_per_m3 = 0.0;       ///< B [1/m^3]
+  double isotropic_per_m3 = 0.0;        ///< A [1/m^3]
+  double axial_per_m3 = 0.0;            ///< B [1/m^3]
   double isotropic_slope_per_m4 = 0.0;  ///< dA/dr [1/m^4]
   double axial_slope_per_m4 = 0.0;      ///< dB/dr [1/m^4]
 
@@ -58,13 +58,15 @@ struct DipoleCoupling {
     const double mj_n = m_j.dot(n);
     const double b_over_r = axial_per_m3 / distance_m;
     const Vec3 bracket = (isotropic_slope_per_m4 * m_i.dot(m_j) + axial_slope_per_m4 * mi_n * mj_n -
-                          2.0 * b_over_r * mi_n * mj_n) * n +
+                          2.0 * b_over_r * mi_n * mj_n) *
+                             n +
                          b_over_r * (mj_n * m_i + mi_n * m_j);
     return -constants::mu0 * bracket;
   }
   /// Pair energy -mu0 m_i . T m_j [J].
   [[nodiscard]] double energy(const Vec3& n, const Vec3& m_i, const Vec3& m_j) const noexcept {
-    return -constants::mu0 * (isotropic_per_m3 * m_i.dot(m_j) + axial_per_m3 * m_i.dot(n) * m_j.dot(n));
+    return -constants::mu0 *
+           (isotropic_per_m3 * m_i.dot(m_j) + axial_per_m3 * m_i.dot(n) * m_j.dot(n));
   }
 };
 
@@ -100,13 +102,15 @@ static_assert(DipoleKernel<PointDipole>);
 }
 
 /// Force [N] on point dipole i from point dipole j, r_ij = x_j - x_i [m].
-[[nodiscard]] inline Vec3 dipole_pair_force(const Vec3& r_ij, const Vec3& m_i, const Vec3& m_j) noexcept {
+[[nodiscard]] inline Vec3 dipole_pair_force(const Vec3& r_ij, const Vec3& m_i,
+                                            const Vec3& m_j) noexcept {
   const double distance = r_ij.norm();
   return PointDipole{}.coupling(distance, 0.0, 0.0).force_on_i(r_ij / distance, distance, m_i, m_j);
 }
 
 /// Interaction energy [J] of two point dipoles at fixed moments, -mu0 m_i . T(r_ij) m_j.
-[[nodiscard]] inline double dipole_pair_energy(const Vec3& r_ij, const Vec3& m_i, const Vec3& m_j) noexcept {
+[[nodiscard]] inline double dipole_pair_energy(const Vec3& r_ij, const Vec3& m_i,
+                                               const Vec3& m_j) noexcept {
   const double distance = r_ij.norm();
   return PointDipole{}.coupling(distance, 0.0, 0.0).energy(r_ij / distance, m_i, m_j);
 }

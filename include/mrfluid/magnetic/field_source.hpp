@@ -96,9 +96,7 @@ class UniformField {
 template <FieldSource... Sources>
 class SourceSum {
  public:
-  SourceSum()
-    requires(std::is_default_constructible_v<Sources> && ...)
-  = default;
+  SourceSum() requires(std::is_default_constructible_v<Sources>&&...) = default;
   explicit SourceSum(Sources... sources) : sources_(std::move(sources)...) {}
 
   [[nodiscard]] Vec3 H(const Vec3& x) const {
@@ -133,7 +131,9 @@ class SourceSum {
   }
 
   template <std::size_t I>
-  [[nodiscard]] const auto& get() const noexcept { return std::get<I>(sources_); }
+  [[nodiscard]] const auto& get() const noexcept {
+    return std::get<I>(sources_);
+  }
 
  private:
   std::tuple<Sources...> sources_;

@@ -47,7 +47,8 @@ class FixedInducedDipoles {
   explicit FixedInducedDipoles(Sources sources, Law law = Law{}, Sum sum = Sum{})
       : sources_(std::move(sources)), law_(std::move(law)), sum_(std::move(sum)) {}
 
-  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx, FieldOutput& out) {
+  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx,
+                     FieldOutput& out) {
     const Index n = particles.size();
     external_.resize(n);
     moments_.resize(n);

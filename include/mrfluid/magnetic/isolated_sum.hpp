@@ -34,10 +34,11 @@ class IsolatedSum {
   explicit IsolatedSum(Kernel kernel) : kernel_(std::move(kernel)) {}
   [[nodiscard]] const Kernel& kernel() const noexcept { return kernel_; }
 
-  void prepare(const Particles& /*particles*/, const Domain& /*domain*/, const StepContext& /*ctx*/) noexcept {}
+  void prepare(const Particles& /*particles*/, const Domain& /*domain*/,
+               const StepContext& /*ctx*/) noexcept {}
 
-  void apply(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> moment_A_m2,
-             std::span<Vec3> field_A_m) const noexcept {
+  void apply(const Particles& particles, const Domain& /*domain*/,
+             std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
     const auto x = particles.position();
     const auto a = particles.radius();
     const Index n = particles.size();
@@ -79,8 +80,9 @@ class IsolatedSum {
     }
   }
 
-  double add_forces(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> moment_A_m2,
-                    std::span<Vec3> force_N, const StepContext& ctx) const noexcept {
+  double add_forces(const Particles& particles, const Domain& /*domain*/,
+                    std::span<const Vec3> moment_A_m2, std::span<Vec3> force_N,
+                    const StepContext& ctx) const noexcept {
     const auto x = particles.position();
     const auto a = particles.radius();
     const auto id = particles.id();

@@ -27,7 +27,8 @@ namespace mrfluid::magnetic {
 }
 
 /// alpha = 4 pi a^3 beta [m^3]: the moment per unit local field of a linear sphere.
-[[nodiscard]] constexpr double sphere_polarizability_m3(double radius_m, double relative_permeability) noexcept {
+[[nodiscard]] constexpr double sphere_polarizability_m3(double radius_m,
+                                                        double relative_permeability) noexcept {
   return 4.0 * constants::pi * radius_m * radius_m * radius_m *
          clausius_mossotti_factor(relative_permeability);
 }
@@ -39,10 +40,12 @@ struct LinearMagnetization {
   [[nodiscard]] static constexpr double polarizability_m3(double radius_m, double mu_r) noexcept {
     return sphere_polarizability_m3(radius_m, mu_r);
   }
-  [[nodiscard]] Vec3 moment(double radius_m, double mu_r, const Vec3& local_field_A_m) const noexcept {
+  [[nodiscard]] Vec3 moment(double radius_m, double mu_r,
+                            const Vec3& local_field_A_m) const noexcept {
     return polarizability_m3(radius_m, mu_r) * local_field_A_m;
   }
-  [[nodiscard]] MomentResponse response(double radius_m, double mu_r, const Vec3& local_field_A_m) const noexcept {
+  [[nodiscard]] MomentResponse response(double radius_m, double mu_r,
+                                        const Vec3& local_field_A_m) const noexcept {
     const double alpha = polarizability_m3(radius_m, mu_r);
     const double h = local_field_A_m.norm();
     MomentResponse r;
@@ -52,7 +55,8 @@ struct LinearMagnetization {
     r.perpendicular_m3 = alpha;
     return r;
   }
-  [[nodiscard]] double magnetization_energy_J(double radius_m, double mu_r, const Vec3& moment_A_m2) const noexcept {
+  [[nodiscard]] double magnetization_energy_J(double radius_m, double mu_r,
+                                              const Vec3& moment_A_m2) const noexcept {
     const double alpha = polarizability_m3(radius_m, mu_r);
     return alpha > 0.0 ? constants::mu0 * moment_A_m2.squaredNorm() / (2.0 * alpha) : 0.0;
   }

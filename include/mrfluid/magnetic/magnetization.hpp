@@ -30,9 +30,9 @@ namespace mrfluid::magnetic {
 /// A sphere's moment and its derivative with respect to the local field.
 struct MomentResponse {
   Vec3 moment_A_m2 = Vec3::Zero();
-  Vec3 direction = Vec3::UnitZ();   ///< unit vector along H_loc (any unit vector when H_loc = 0)
-  double parallel_m3 = 0.0;         ///< d|m| / d|H_loc| [m^3]
-  double perpendicular_m3 = 0.0;    ///< |m| / |H_loc| [m^3] (its limit at H_loc = 0)
+  Vec3 direction = Vec3::UnitZ();  ///< unit vector along H_loc (any unit vector when H_loc = 0)
+  double parallel_m3 = 0.0;        ///< d|m| / d|H_loc| [m^3]
+  double perpendicular_m3 = 0.0;   ///< |m| / |H_loc| [m^3] (its limit at H_loc = 0)
 
   /// dm/dH_loc applied to v.
   [[nodiscard]] Vec3 derivative_times(const Vec3& v) const noexcept {
@@ -57,7 +57,7 @@ concept MagnetizationLaw = requires(const L& law, double radius_m, double mu_r, 
 template <class L>
 concept LinearMagnetizationLaw = MagnetizationLaw<L> && L::is_linear &&
     requires(const L& law, double radius_m, double mu_r) {
-      { law.polarizability_m3(radius_m, mu_r) } -> std::convertible_to<double>;
-    };
+  { law.polarizability_m3(radius_m, mu_r) } -> std::convertible_to<double>;
+};
 
 }  // namespace mrfluid::magnetic

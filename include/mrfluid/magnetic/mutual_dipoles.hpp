@@ -61,11 +61,15 @@ class MutualDipoles {
 
   explicit MutualDipoles(Sources sources, Law law = Law{}, Parameters parameters = Parameters{},
                          Sum sum = Sum{})
-      : sources_(std::move(sources)), law_(std::move(law)), parameters_(parameters), sum_(std::move(sum)) {
+      : sources_(std::move(sources)),
+        law_(std::move(law)),
+        parameters_(parameters),
+        sum_(std::move(sum)) {
     parameters_.validate();
   }
 
-  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx, FieldOutput& out) {
+  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx,
+                     FieldOutput& out) {
     const Index n = particles.size();
     external_.resize(n);
     gradient_.resize(n);
@@ -78,11 +82,13 @@ class MutualDipoles {
       gradient_[i] = fg.grad_H_A_m2;
     }
     sum_.prepare(particles, domain, ctx);
-    const bool warm = parameters_.warm_start && previous_ids_.size() == n &&
-                      std::equal(previous_ids_.begin(), previous_ids_.end(), particles.id().begin());
-    report_ = solver_.solve(law_, sum_, particles, domain, external_,
-                            warm ? std::span<const Vec3>(previous_moments_) : std::span<const Vec3>(),
-                            moments_, local_, parameters_);
+    const bool warm =
+        parameters_.warm_start && previous_ids_.size() == n &&
+        std::equal(previous_ids_.begin(), previous_ids_.end(), particles.id().begin());
+    report_ =
+        solver_.solve(law_, sum_, particles, domain, external_,
+                      warm ? std::span<const Vec3>(previous_moments_) : std::span<const Vec3>(),
+                      moments_, local_, parameters_);
     raise_solver_flags(particles, ctx);
 
     const auto a = particles.radius();
@@ -151,19 +157,20 @@ class MutualDipoles {
                      "conjugate-gradient curvature p.Ap/p.p",
                -1, -1, report_.curvature, Severity::error);
     } else if (!report_.converged) {
-      ctx.flag(Law::is_linear
-                   ? "mutual-dipole conjugate-gradient solve did not converge within max_iterations "
-                     "iterations (MutualDipoles::last_solve() has the count); final relative residual"
-                   : "saturating mutual-dipole Newton solve did not converge within "
-                     "max_newton_iterations (MutualDipoles::last_solve() has the counts); final "
-                     "relative residual",
-               -1, -1, report_.relative_residual, Severity::error);
+      ctx.flag(
+          Law::is_linear
+              ? "mutual-dipole conjugate-gradient solve did not converge within max_iterations "
+                "iterations (MutualDipoles::last_solve() has the count); final relative residual"
+              : "saturating mutual-dipole Newton solve did not converge within "
+                "max_newton_iterations (MutualDipoles::last_solve() has the counts); final "
+                "relative residual",
+          -1, -1, report_.relative_residual, Severity::error);
     }
     const auto id = particles.id();
     for (Index i = 0; i < particles.size(); ++i) {
       if (!moments_[i].allFinite()) {
-        ctx.flag("non-finite magnetic moment (diverging mutual-dipole solve), |m| [A m^2]", id[i], -1,
-                 moments_[i].norm(), Severity::error);
+        ctx.flag("non-finite magnetic moment (diverging mutual-dipole solve), |m| [A m^2]", id[i],
+                 -1, moments_[i].norm(), Severity::error);
         break;
       }
     }

@@ -61,11 +61,11 @@ enum class MutualSolver : std::uint8_t {
 /// The knobs of the mutual solve.
 struct MutualSolverParameters {
   MutualSolver solver = MutualSolver::automatic;
-  Index direct_max_particles = 64;      ///< automatic: the largest N solved directly
-  double relative_tolerance = 1e-8;    ///< in (0, 0.1]: target relative residual
-  Index max_iterations = 1000;         ///< >= 1: conjugate-gradient iterations per linear solve
-  Index max_newton_iterations = 50;    ///< >= 1: Newton iterations (nonlinear laws)
-  bool warm_start = true;              ///< start from the previous evaluation's moments
+  Index direct_max_particles = 64;   ///< automatic: the largest N solved directly
+  double relative_tolerance = 1e-8;  ///< in (0, 0.1]: target relative residual
+  Index max_iterations = 1000;       ///< >= 1: conjugate-gradient iterations per linear solve
+  Index max_newton_iterations = 50;  ///< >= 1: Newton iterations (nonlinear laws)
+  bool warm_start = true;            ///< start from the previous evaluation's moments
 
   void validate() const {
     require_in_range("MutualSolverParameters::relative_tolerance", relative_tolerance, 1e-15, 0.1);
@@ -73,7 +73,8 @@ struct MutualSolverParameters {
       throw InvalidArgument("MutualSolverParameters::max_iterations", "0", "an integer >= 1");
     }
     if (max_newton_iterations < 1) {
-      throw InvalidArgument("MutualSolverParameters::max_newton_iterations", "0", "an integer >= 1");
+      throw InvalidArgument("MutualSolverParameters::max_newton_iterations", "0",
+                            "an integer >= 1");
     }
   }
 };
@@ -84,7 +85,7 @@ struct MutualSolveReport {
   Index iterations = 0;            ///< conjugate-gradient iterations (all Newton steps together)
   Index newton_iterations = 0;     ///< Newton iterations (0 for linear laws)
   double relative_residual = 0.0;  ///< final relative residual (see the file comment)
-  double curvature = 0.0;          ///< CG breakdown (not positive definite): the offending p.Ap / p.p
+  double curvature = 0.0;  ///< CG breakdown (not positive definite): the offending p.Ap / p.p
   bool converged = true;
   bool positive_definite = true;
   bool warm_started = false;
@@ -97,27 +98,32 @@ class MutualSolve {
  public:
   /// Solves for `moments` (and `local_field`, H_ext + G m at the solution); `initial_moments`
   /// may be empty (cold start). All spans have one entry per particle.
-  MutualSolveReport solve(const Law& law, const Sum& sum, const Particles& particles, const Domain& domain,
-                          std::span<const Vec3> external_A_m, std::span<const Vec3> initial_moments,
-                          std::span<Vec3> moments, std::span<Vec3> local_field, const MutualSolverParameters& p) {
+  MutualSolveReport solve(const Law& law, const Sum& sum, const Particles& particles,
+                          const Domain& domain, std::span<const Vec3> external_A_m,
+                          std::span<const Vec3> initial_moments, std::span<Vec3> moments,
+                          std::span<Vec3> local_field, const MutualSolverParameters& p) {
     const Index n = particles.size();
     resize(n);
     MutualSolveReport report;
     report.method = p.solver == MutualSolver::automatic
-                        ? (n <= p.direct_max_particles ? MutualSolver::direct : MutualSolver::conjugate_gradient)
+                        ? (n <= p.direct_max_particles ? MutualSolver::direct
+                                                       : MutualSolver::conjugate_gradient)
                         : p.solver;
     report.warm_started = !initial_moments.empty();
     if constexpr (Law::is_linear) {
-      solve_linear(law, sum, particles, domain, external_A_m, initial_moments, moments, local_field, p, report);
+      solve_linear(law, sum, particles, domain, external_A_m, initial_moments, moments, local_field,
+                   p, report);
     } else {
-      solve_newton(law, sum, particles, domain, external_A_m, initial_moments, moments, local_field, p, report);
+      solve_newton(law, sum, particles, domain, external_A_m, initial_moments, moments, local_field,
+                   p, report);
     }
     return report;
   }
 
  private:
   void resize(Index n) {
-    for (auto* v : {&y_, &rhs_, &r_, &dir_, &adir_, &work_, &field_, &field_h_, &step_h_, &h_prev_, &newton_r_}) {
+    for (auto* v : {&y_, &rhs_, &r_, &dir_, &adir_, &work_, &field_, &field_h_, &step_h_, &h_prev_,
+                    &newton_r_}) {
       v->resize(n);
     }
     response_.resize(n);
@@ -127,7 +133,9 @@ class MutualSolve {
     for (std::size_t k = 0; k < a.size(); ++k) s += a[k].dot(b[k]);
     return s;
   }
-  Vec3 scale(Index i, const Vec3& v) const noexcept { return response_[i].sqrt_derivative_times(v); }
+  Vec3 scale(Index i, const Vec3& v) const noexcept {
+    return response_[i].sqrt_derivative_times(v);
+  }
   Vec3 unscale(Index i, const Vec3& v) const noexcept {
     const MomentResponse& r = response_[i];
     if (!(r.perpendicular_m3 > 0.0 && r.parallel_m3 > 0.0)) return Vec3::Zero();
@@ -183,7 +191,8 @@ class MutualSolve {
     for (Index i = 0; i < n; ++i) sqrt_d_[i] = response_matrix(i);
     for (Index i = 0; i < n; ++i) {
       for (Index j = 0; j < n; ++j) {
-        auto block = dense_.template block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * j));
+        auto block = dense_.template block<3, 3>(static_cast<Eigen::Index>(3 * i),
+                                                 static_cast<Eigen::Index>(3 * j));
         const Mat3 scaled = -(sqrt_d_[i] * block * sqrt_d_[j]);
         block = scaled;
       }
@@ -206,8 +215,9 @@ class MutualSolve {
   }
 
   void solve_linear(const Law& law, const Sum& sum, const Particles& ps, const Domain& d,
-                    std::span<const Vec3> external, std::span<const Vec3> initial, std::span<Vec3> moments,
-                    std::span<Vec3> local_field, const MutualSolverParameters& p, MutualSolveReport& report) {
+                    std::span<const Vec3> external, std::span<const Vec3> initial,
+                    std::span<Vec3> moments, std::span<Vec3> local_field,
+                    const MutualSolverParameters& p, MutualSolveReport& report) {
     const Index n = ps.size();
     const auto a = ps.radius();
     const auto mu_r = ps.relative_permeability();
@@ -225,7 +235,8 @@ class MutualSolve {
         // Restart while the true residual (recomputed below) misses the target.
         const double target = p.relative_tolerance * norm_b;
         for (int restart = 0; restart < 3 && report.positive_definite; ++restart) {
-          report.iterations += conjugate_gradient(sum, ps, d, target, p.max_iterations - report.iterations, report);
+          report.iterations +=
+              conjugate_gradient(sum, ps, d, target, p.max_iterations - report.iterations, report);
           if (report.iterations >= p.max_iterations || true_residual(sum, ps, d) <= target) break;
         }
       }
@@ -240,7 +251,8 @@ class MutualSolve {
       residual_sq += (scale(i, local_field[i]) - y_[i]).squaredNorm();
     }
     report.relative_residual = norm_b > 0.0 ? std::sqrt(residual_sq) / norm_b : 0.0;
-    report.converged = report.positive_definite && report.relative_residual <= p.relative_tolerance &&
+    report.converged = report.positive_definite &&
+                       report.relative_residual <= p.relative_tolerance &&
                        std::isfinite(report.relative_residual);
   }
   /// ||S H_ext + S G S y - y|| for the current y_ (uses r_ and adir_ as scratch).
@@ -252,8 +264,9 @@ class MutualSolve {
   }
 
   void solve_newton(const Law& law, const Sum& sum, const Particles& ps, const Domain& d,
-                    std::span<const Vec3> external, std::span<const Vec3> initial, std::span<Vec3> moments,
-                    std::span<Vec3> local_field, const MutualSolverParameters& p, MutualSolveReport& report) {
+                    std::span<const Vec3> external, std::span<const Vec3> initial,
+                    std::span<Vec3> moments, std::span<Vec3> local_field,
+                    const MutualSolverParameters& p, MutualSolveReport& report) {
     const Index n = ps.size();
     const auto a = ps.radius();
     const auto mu_r = ps.relative_permeability();
@@ -282,7 +295,9 @@ class MutualSolve {
         ref_sq += scale(i, external[i]).squaredNorm();
         res_sq += rhs_[i].squaredNorm();
       }
-      const double rel = ref_sq > 0.0 ? std::sqrt(res_sq / ref_sq) : (res_sq > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+      const double rel = ref_sq > 0.0
+                             ? std::sqrt(res_sq / ref_sq)
+                             : (res_sq > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
       report.relative_residual = rel;
       report.newton_iterations = k;
       if (rel <= p.relative_tolerance) {
@@ -302,8 +317,9 @@ class MutualSolve {
       if (report.method == MutualSolver::direct) {
         direct(sum, ps, d, report);
       } else {
-        const double target = std::max(0.25 * p.relative_tolerance, std::min(0.1, std::sqrt(rel)) * rel) *
-                              std::sqrt(ref_sq);
+        const double target =
+            std::max(0.25 * p.relative_tolerance, std::min(0.1, std::sqrt(rel)) * rel) *
+            std::sqrt(ref_sq);
         report.iterations += conjugate_gradient(sum, ps, d, target, p.max_iterations, report);
       }
       if (!report.positive_definite) return;

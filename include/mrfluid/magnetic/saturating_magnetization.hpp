@@ -35,13 +35,15 @@ namespace mrfluid::magnetic {
 class FrohlichKennelly {
  public:
   struct Parameters {
-    double saturation_magnetization_A_m = 1.36e6;  ///< Ms [A/m], > 0 (carbonyl iron: 1.36e6 to 1.7e6)
+    double saturation_magnetization_A_m =
+        1.36e6;  ///< Ms [A/m], > 0 (carbonyl iron: 1.36e6 to 1.7e6)
   };
   static constexpr bool is_linear = false;
 
   FrohlichKennelly() : FrohlichKennelly(Parameters{}) {}
   explicit FrohlichKennelly(Parameters p) : p_(p) {
-    require_positive("FrohlichKennelly saturation_magnetization_A_m", p.saturation_magnetization_A_m);
+    require_positive("FrohlichKennelly saturation_magnetization_A_m",
+                     p.saturation_magnetization_A_m);
   }
   [[nodiscard]] const Parameters& parameters() const noexcept { return p_; }
 
@@ -50,13 +52,15 @@ class FrohlichKennelly {
     return magnetization_from_internal(mu_r - 1.0, internal_field(mu_r - 1.0, h));
   }
 
-  [[nodiscard]] Vec3 moment(double radius_m, double mu_r, const Vec3& local_field_A_m) const noexcept {
+  [[nodiscard]] Vec3 moment(double radius_m, double mu_r,
+                            const Vec3& local_field_A_m) const noexcept {
     const double h = local_field_A_m.norm();
     if (!(h > 0.0)) return Vec3::Zero();
     return (volume(radius_m) * magnetization_A_m(mu_r, h) / h) * local_field_A_m;
   }
 
-  [[nodiscard]] MomentResponse response(double radius_m, double mu_r, const Vec3& local_field_A_m) const noexcept {
+  [[nodiscard]] MomentResponse response(double radius_m, double mu_r,
+                                        const Vec3& local_field_A_m) const noexcept {
     const double chi0 = mu_r - 1.0;
     const double ms = p_.saturation_magnetization_A_m;
     const double v = volume(radius_m);
@@ -76,7 +80,8 @@ class FrohlichKennelly {
     return r;
   }
 
-  [[nodiscard]] double magnetization_energy_J(double radius_m, double mu_r, const Vec3& moment_A_m2) const noexcept {
+  [[nodiscard]] double magnetization_energy_J(double radius_m, double mu_r,
+                                              const Vec3& moment_A_m2) const noexcept {
     const double chi0 = mu_r - 1.0;
     const double ms = p_.saturation_magnetization_A_m;
     const double v = volume(radius_m);
@@ -84,8 +89,8 @@ class FrohlichKennelly {
     if (!(chi0 > 0.0) || m == 0.0) return 0.0;
     const double x = m / ms;
     // -x - ln(1 - x), by its series where the two terms cancel.
-    const double tail = x < 1e-3 ? x * x * (0.5 + x * (1.0 / 3.0 + x * (0.25 + x * 0.2)))
-                                 : -x - std::log1p(-x);
+    const double tail =
+        x < 1e-3 ? x * x * (0.5 + x * (1.0 / 3.0 + x * (0.25 + x * 0.2))) : -x - std::log1p(-x);
     return constants::mu0 * v * (ms * ms / chi0 * tail + m * m / 6.0);
   }
 

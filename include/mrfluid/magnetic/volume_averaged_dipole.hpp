@@ -41,7 +41,8 @@
 namespace mrfluid::magnetic {
 
 struct VolumeAveragedDipole {
-  [[nodiscard]] DipoleCoupling coupling(double distance_m, double radius_i_m, double radius_j_m) const noexcept {
+  [[nodiscard]] DipoleCoupling coupling(double distance_m, double radius_i_m,
+                                        double radius_j_m) const noexcept {
     const double d = distance_m;
     const double a = radius_i_m, b = radius_j_m;
     if (d >= a + b) return PointDipole{}.coupling(d, a, b);
@@ -64,8 +65,10 @@ struct VolumeAveragedDipole {
     const double iso = 5.0 * k6 * d2 * d + 3.0 * k4 * d + 2.0 * k3 + k2 * inv_d - k0 * inv_d3;
     const double axial = 15.0 * k6 * d2 * d + 3.0 * k4 * d - k2 * inv_d + 3.0 * k0 * inv_d3;
     const double iso_slope = axial * inv_d;
-    const double axial_slope = 45.0 * k6 * d2 + 3.0 * k4 + k2 * inv_d * inv_d - 9.0 * k0 * inv_d3 * inv_d;
-    return DipoleCoupling{inv_4pi * iso, inv_4pi * axial, inv_4pi * iso_slope, inv_4pi * axial_slope};
+    const double axial_slope =
+        45.0 * k6 * d2 + 3.0 * k4 + k2 * inv_d * inv_d - 9.0 * k0 * inv_d3 * inv_d;
+    return DipoleCoupling{inv_4pi * iso, inv_4pi * axial, inv_4pi * iso_slope,
+                          inv_4pi * axial_slope};
   }
 };
 
