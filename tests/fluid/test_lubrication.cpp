@@ -76,6 +76,16 @@ TEST_CASE("lubrication kernel: 6 pi mu a*^2 (dh/dt) / h along n for unequal sphe
     CHECK(std::abs(r.dissipated_energy_J - expected * closing * 1e-8) <= 1e-13 * std::abs(expected * closing * 1e-8));
     CHECK(r.torque_i_Nm.norm() == 0.0);
   }
+  // continuous variant: 6 pi mu a*^2 (1/h - 1/h_max), zero at h_max
+  fluid::LubricationGaps smooth = gaps;
+  smooth.vanish_at_maximum_gap = true;
+  const fluid::Lubrication continuous{oil, smooth};
+  for (const double h : {0.001 * a, 0.3 * a, a}) {
+    const double h_used = std::max(h, gaps.minimum_gap_m);
+    const double expected = 6 * pi * oil_viscosity_Pa_s * a_star * a_star * (1 / h_used - 1 / gaps.maximum_gap_m);
+    CHECK(std::abs(continuous.resistance_kg_s(a_star, h) - expected) <= 1e-14 * std::abs(lub.resistance_kg_s(a_star, h)));
+  }
+  CHECK(continuous.resistance_kg_s(a_star, gaps.maximum_gap_m) == 0.0);
 }
 
 struct ApproachErrors {

@@ -9,13 +9,16 @@
 /// [Pa s], radii, gaps [m], velocities [m/s], force [N]. Only the normal 1/h term: the tangential
 /// and rotational lubrication terms (~ ln(1/h)) and the O(1) far-field terms are left out.
 ///
-/// Parameters (required): minimum_gap_m h_min > 0, maximum_gap_m h_max > h_min [m].
+/// Parameters (required): minimum_gap_m h_min > 0, maximum_gap_m h_max > h_min [m]; optional
+/// vanish_at_maximum_gap (below).
 ///   h > h_max: no force (interaction_gap = h_max: the neighbour list reaches that far);
 ///   h_min <= h <= h_max: the law above;
 ///   h < h_min, overlap included: h is held at h_min, a finite resistance (surface roughness, the
 ///   breakdown of continuum lubrication; the contact law takes over).
-/// The force jumps from 6 pi mu a*^2 (dh/dt) / h_max to 0 at h_max; it is dissipative, so this
-/// costs no energy, and h_max ~ a* / 2 keeps the jump small compared with the Stokes drag.
+/// At h_max the resistance jumps to 0 from a*^2 / (a h_max) of the Stokes drag 6 pi mu a (1/4 for
+/// equal spheres at h_max = a); the force is dissipative, so the jump costs no energy. With
+/// vanish_at_maximum_gap = true the resistance is 6 pi mu a*^2 (1/h - 1/h_max) instead, continuous
+/// at h_max and still the same 1/h asymptote (the next terms of the exact solution are O(ln h)).
 ///
 /// Explicit (it couples pairs, so the exact drag update does not apply): stable for
 /// dt < 2 m* / gamma with gamma = 6 pi mu a*^2 / h_min. max_time_step reports the bound
@@ -40,6 +43,7 @@ namespace mrfluid::fluid {
 struct LubricationGaps {
   double minimum_gap_m = 0.0;  ///< h_min [m], > 0
   double maximum_gap_m = 0.0;  ///< h_max [m], > h_min
+  bool vanish_at_maximum_gap = false;  ///< true: 1/h - 1/h_max, continuous at h_max
 
   void validate(const char* who_min, const char* who_max) const {
     require_positive(who_min, minimum_gap_m);
@@ -48,6 +52,13 @@ struct LubricationGaps {
       throw InvalidArgument(who_max, mrfluid::detail::format_value(maximum_gap_m),
                             "a gap > minimum_gap_m = " + mrfluid::detail::format_value(minimum_gap_m) + " m");
     }
+  }
+  /// The resistance 6 pi mu r^2 (1/h [- 1/h_max]) [kg/s] for radius r (a* or a) at gap h [m].
+  [[nodiscard]] double resistance_kg_s(double viscosity_Pa_s, double r, double gap_m) const noexcept {
+    if (gap_m > maximum_gap_m) return 0.0;
+    const double h = std::max(gap_m, minimum_gap_m);
+    const double inverse_gap = vanish_at_maximum_gap ? 1.0 / h - 1.0 / maximum_gap_m : 1.0 / h;
+    return 6.0 * constants::pi * viscosity_Pa_s * r * r * inverse_gap;
   }
   /// 2 h_min / (6 pi mu max_i R_i^2 / m_i) [s]: the explicit stability bound.
   [[nodiscard]] double stable_time_step_s(const Particles& particles, double viscosity_Pa_s) const noexcept {
@@ -78,9 +89,7 @@ class Lubrication {
 
   /// The resistance 6 pi mu a*^2 / h [kg/s] at gap h (h_min below h_min, 0 above h_max).
   [[nodiscard]] double resistance_kg_s(double reduced_radius_m, double gap_m) const noexcept {
-    if (gap_m > p_.maximum_gap_m) return 0.0;
-    const double h = std::max(gap_m, p_.minimum_gap_m);
-    return 6.0 * constants::pi * fluid_.viscosity_Pa_s * reduced_radius_m * reduced_radius_m / h;
+    return p_.resistance_kg_s(fluid_.viscosity_Pa_s, reduced_radius_m, gap_m);
   }
 
   [[nodiscard]] PairResult pair_force(const PairKinematics& k, const StepContext& ctx) const noexcept {

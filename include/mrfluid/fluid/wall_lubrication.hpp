@@ -6,7 +6,8 @@
 ///   F_z = -6 pi mu a^2 (dh/dt) / h  towards the fluid,   dh/dt the rate of change of the gap
 /// Units: mu [Pa s], a, h [m], force [N]. The walls are the domain's z bounds (where the contact
 /// walls are), both at rest along z (a wall that slides in x, y does not change h).
-/// Parameters (required): minimum_gap_m, maximum_gap_m, with the cut-offs of Lubrication.
+/// Parameters (required): minimum_gap_m, maximum_gap_m, with the cut-offs of Lubrication (the
+/// jump at h_max is a / h_max of the Stokes drag unless vanish_at_maximum_gap is set).
 /// Explicit, stable for dt < 2 m h_min / (6 pi mu a^2) (max_time_step reports it). With Stokes
 /// drag 6 pi mu a the combined resistance is the Brenner lubrication asymptote
 /// 6 pi mu a (1 + a / h), so a sphere pushed by F approaches at dh/dt = -F / (6 pi mu a (1 + a / h)).
@@ -34,11 +35,9 @@ class WallLubrication {
     return p_.stable_time_step_s(particles, fluid_.viscosity_Pa_s);
   }
 
-  /// 6 pi mu a^2 / h [kg/s] at gap h (h_min below h_min, 0 above h_max).
+  /// 6 pi mu a^2 / h [kg/s] at gap h (h_min below h_min, 0 above h_max; see LubricationGaps).
   [[nodiscard]] double resistance_kg_s(double radius_m, double gap_m) const noexcept {
-    if (gap_m > p_.maximum_gap_m) return 0.0;
-    const double h = gap_m > p_.minimum_gap_m ? gap_m : p_.minimum_gap_m;
-    return 6.0 * constants::pi * fluid_.viscosity_Pa_s * radius_m * radius_m / h;
+    return p_.resistance_kg_s(fluid_.viscosity_Pa_s, radius_m, gap_m);
   }
 
   [[nodiscard]] BodyResult body_force(const Particles& particles, Index i, const StepContext& ctx) const noexcept {
