@@ -3,10 +3,14 @@
 // over another, exactness outside contact, continuity, derivatives, positive definiteness of
 // collapsed clusters, and the force-energy identity through overlap.
 #include <doctest/doctest.h>
+#include <mrfluid/integrate/forces.hpp>
+#include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/integrate/velocity_verlet.hpp>
 #include <mrfluid/magnetic/isolated_sum.hpp>
 #include <mrfluid/magnetic/linear_magnetization.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
+#include <mrfluid/neighbour/all_pairs.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -226,4 +230,65 @@ TEST_CASE("through overlap the regularised force is minus the gradient of the en
       CHECK(std::abs(force[i][axis] + du) <= 1e-6 * f_max);
     }
   }
+}
+
+namespace {
+struct Spring {  // test-local linear contact spring (Table 1: k = 3 N/m)
+  double stiffness_N_m = 3.0;
+  [[nodiscard]] double interaction_gap(const Particles&) const { return 0.0; }
+  [[nodiscard]] PairResult pair_force(const PairKinematics& k, const StepContext&) const {
+    PairResult r;
+    if (k.overlap_m > 0) r.force_i_N = -stiffness_N_m * k.overlap_m * k.normal;
+    return r;
+  }
+};
+struct Drag {  // test-local Stokes drag, 0.01 Pa s
+  [[nodiscard]] LinearDrag linear_drag(const Particles& p, Index i, const StepContext&) const {
+    const double a = p.radius()[i];
+    return LinearDrag{6 * kPi * 0.01 * a, 8 * kPi * 0.01 * a * a * a, Vec3::Zero(), Vec3::Zero()};
+  }
+};
+}  // namespace
+
+TEST_CASE(
+    "regularised law: a touching pair at 9.34e4 A/m settles at its static balance k delta = F") {
+  // Independent: for equal spheres 4 pi a W = 6/5 - x^2/2 + 3x^3/16 - x^5/160 (x = d/a, the
+  // Coulomb energy of two overlapping uniform balls), so T_zz = W'' and the coaxial force is
+  // -mu0 W''' m^2 with m = alpha H0 / (1 - alpha W'').
+  const double h0 = 9.34e4, k = 3.0, mu_r = 3000.0, alpha = sphere_polarizability_m3(kA, mu_r);
+  auto force = [&](double r) {
+    const double x = r / kA;
+    const double w2 = (-1 + 9 * x / 8 - x * x * x / 8) / (4 * kPi * std::pow(kA, 3));
+    const double w3 = (9.0 / 8 - 3 * x * x / 8) / (4 * kPi * std::pow(kA, 4));
+    const double m = alpha * h0 / (1 - alpha * w2);
+    return -constants::mu0 * w3 * m * m;
+  };
+  double lo = 0.0, hi = 0.3 * kA;  // k delta - F(2a - delta) changes sign once in here
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (k * mid < force(2 * kA - mid) ? lo : hi) = mid;
+  }
+  const double overlap_ref = 0.5 * (lo + hi);
+
+  Particles p;
+  for (double z : {-1.05 * kA, 1.05 * kA}) {
+    p.add({.position_m = Vec3(0, 0, z),
+           .radius_m = kA,
+           .density_kg_m3 = 7870,
+           .relative_permeability = mu_r});
+  }
+  using Model = MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<VolumeAveragedDipole>>;
+  using Physics = Forces<Spring, Model, Drag>;
+  const Domain box{Vec3::Constant(-1e-4), Vec3::Constant(1e-4), {false, false, false}};
+  Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
+      p, box, Physics{Spring{k}, Model{UniformField(Vec3(0, 0, h0))}, Drag{}},
+      SimulationOptions{.time_step_s = 1e-8}};
+  sim.run(30000);
+  const double overlap =
+      2 * kA - (sim.particles().position()[1] - sim.particles().position()[0]).norm();
+  MESSAGE("settled overlap " << overlap / (2 * kA) << " of the diameter (balance "
+                             << overlap_ref / (2 * kA) << "; contact force / k at touching "
+                             << force(2 * kA) / k / (2 * kA) << ")");
+  CHECK(overlap == doctest::Approx(overlap_ref).epsilon(1e-6));
+  CHECK(sim.particles().velocity()[0].norm() < 1e-9);
 }
