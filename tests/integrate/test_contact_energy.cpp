@@ -319,3 +319,35 @@ TEST_CASE(
   CHECK_THROWS_WITH_AS((Sim{scene(0.5e-6), box, forces, SimulationOptions{.time_step_s = 1e-7}}),
                        doctest::Contains("time_step_s = 1e-07"), InvalidArgument);
 }
+
+TEST_CASE("an elastic sticking contact neither dissipates nor loses energy (tangential spring)") {
+  // Matched tangential and normal oscillators on a wall (k_s/k_n = 2/7 = m_t/m, no dashpots, no
+  // slip): the spring stores and returns the tangential energy, the contact-point velocity is
+  // reversed, and the ledger's dissipation stays at the integration error.
+  auto law = table1();
+  law.normal_damping_N_s_m = law.tangential_damping_N_s_m = 0.0;
+  law.tangential_stiffness_N_m = 2.0 / 7.0 * k_table1;
+  law.lever_arm = contact::LeverArm::radius;
+  const Domain box{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
+  for (const double phase : {0.2, 0.7}) {
+    Particles p;
+    p.add({.position_m = Vec3(5e-5, 5e-5, radius + (5 + phase) * 1e-7 * 0.1),
+           .velocity_m_s = Vec3(0.1, 0, -0.1),
+           .radius_m = radius,
+           .density_kg_m3 = density});
+    WallSim sim{std::move(p), box, Forces{contact::PlaneWalls{law, box}},
+                SimulationOptions{.time_step_s = 1e-7}};
+    const EnergyLedger in = sim.energy();
+    for (int step = 0; step < 100; ++step) sim.step();
+    const EnergyLedger out = sim.energy();
+    const Particles& q = sim.particles();
+    CAPTURE(phase);
+    CHECK(std::abs(out.dissipated_J) <= 1e-4 * in.kinetic_J());
+    CHECK(std::abs(out.kinetic_J() / in.kinetic_J() - 1) <= 1e-4);
+    CHECK((q.velocity()[0][0] - radius * q.angular_velocity()[0][1]) / 0.1 ==
+          doctest::Approx(-1.0).epsilon(2e-3));
+    MESSAGE("elastic sticking impact, onset phase "
+            << phase << ": dissipated " << out.dissipated_J / in.kinetic_J()
+            << " E_in, kinetic out/in - 1 = " << out.kinetic_J() / in.kinetic_J() - 1);
+  }
+}

@@ -20,11 +20,25 @@
 /// are l = R - delta/2 (LeverArm::contact_point, conserves angular momentum exactly) or l = R (the
 /// paper's Eq. 5, LeverArm::radius). Under the no-tension rule the contact ends when F_n reaches
 /// 0: the tangential history is reset then, and the normal spring energy then left is counted as
-/// dissipated. ContactTiming::resolved (default) makes the law second order in dt inside velocity
-/// Verlet: the dashpots act on the relative velocity extrapolated to the force time, and the
-/// onset and the release of a contact are located within the step; ContactTiming::plain is the
-/// textbook first-order kernel (dashpot on the half-step velocity, a contact on or off for whole
-/// steps).
+/// dissipated.
+///
+/// Timing. ContactTiming::resolved (default) makes the contact second order in dt inside
+/// velocity Verlet, whose force pass sees the half-step velocity: (a) the dashpots act on the
+/// contact velocity extrapolated to the force time, v + dt/(dt + dt_prev) (v - v_prev); (b) at
+/// the onset, a fraction phi of the last step in contact, u_s starts at v_t phi dt, the dashpot
+/// forces take the weight phi + 1/2 (their impulse since the onset) and the spring forces the
+/// weight (1 + phi)/2 (their work equals their energy: no energy error from the kink at
+/// delta = 0); (c) at the release, a fraction psi of the step still in contact, the non-spring
+/// force F (extrapolated from the last two evaluations) is applied once more as
+/// (psi - 1/2) F + (psi^2/2) dF, and the normal spring as (k_n/2) delta_prev (psi - 1) along -n. ContactTiming::plain is the textbook first-order kernel
+/// (half-step velocity, a contact on or off for whole steps). The dt limit differs
+/// (spring_dashpot_time_step_s); docs/contact.md has the measured orders and errors.
+///
+/// Energy. stored = k_n delta^2/2 (while the normal spring acts) + k_s |u_s|^2/2; dissipated
+/// (per step) = minus the work of every force but the normal spring, in the kicks' trapezoidal
+/// quadrature, minus the change of k_s |u_s|^2/2, plus the normal spring energy the no-tension
+/// rule drops: dashpots, Coulomb slip and discarded spring energy, so that the ledger
+/// (core/energy.hpp) closes up to the normal spring's own integration error.
 ///
 /// Parameters (all required, no physical defaults; the paper's Table 1: k = 3.0 N/m,
 /// c = 1e-6 N s/m, mu = 0.5 with k_s = k_n and c_s = c_n):
@@ -104,6 +118,8 @@ struct ContactHistory {
   Vec3 contact_velocity_m_s = Vec3::Zero();
   /// The force on i at the last evaluation less its normal spring part [N] (for the work).
   Vec3 non_spring_force_N = Vec3::Zero();
+  /// Its change since the evaluation before (zero at the onset) [N], to extrapolate it.
+  Vec3 non_spring_force_change_N = Vec3::Zero();
   Vec3 torque_i_Nm = Vec3::Zero();  ///< torque on i at the last evaluation [N m]
   Vec3 torque_j_Nm = Vec3::Zero();  ///< torque on j at the last evaluation [N m]
   double overlap_m = 0.0;           ///< delta at the last evaluation [m]
@@ -179,14 +195,17 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
   if (!(delta > 0.0)) {
     if (!history.touching) return out;
     // Release: the surfaces parted during this step, a fraction psi of it still in contact.
-    // Resolved timing re-applies the last non-spring force with weight psi - 1/2, so that its
-    // impulse is the one it had until the release, and adds (k_n/2) delta_prev (1 - psi)
-    // towards j if the normal spring acted, which makes the normal spring's work over the last
-    // two half kicks its energy (no energy error from the kink of the force at delta = 0). The
-    // half step after this evaluation is booked now: the history is forgotten.
+    // Resolved timing applies once more what the contact would have given until the release,
+    // less what the last evaluation's second half kick already gives: for the non-spring force,
+    // extrapolated linearly from the last two evaluations, (psi - 1/2) F + (psi^2/2) dF; for the
+    // normal spring, which vanishes at the release, (k_n/2) delta_prev (psi - 1) along -n (this
+    // also makes its work over the last two half kicks its energy: no energy error from the kink
+    // of the force at delta = 0). The half step after this evaluation is booked now: the
+    // history is forgotten.
     const double psi = history.overlap_m / (history.overlap_m - delta);
-    const double weight = resolved ? psi - 0.5 : 0.0;
-    out.force_i_N = weight * history.non_spring_force_N;
+    out.force_i_N = resolved ? Vec3((psi - 0.5) * history.non_spring_force_N +
+                                    0.5 * psi * psi * history.non_spring_force_change_N)
+                             : Vec3::Zero();
     const Vec3 spring_release =
         resolved && history.pressed
             ? Vec3(0.5 * p.normal_stiffness_N_m * history.overlap_m * (1.0 - psi) * in.normal)
@@ -249,10 +268,12 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
   if (pressed) {
     const Vec3 drift_tangential = contact_velocity - contact_velocity.dot(n) * n;
     const Vec3 force_tangential = force_velocity - force_velocity.dot(n) * n;
-    displacement = detail::rotate_into_tangent_plane(history.tangential_displacement_m, n) +
-                   contact_time_s * drift_tangential;
-    tangential_force =
-        -k_s * displacement - dashpot_weight * p.tangential_damping_N_s_m * force_tangential;
+    if (k_s > 0.0) {  // without a spring there is no displacement to remember
+      displacement = detail::rotate_into_tangent_plane(history.tangential_displacement_m, n) +
+                     contact_time_s * drift_tangential;
+    }
+    tangential_force = -spring_weight * k_s * displacement -
+                       dashpot_weight * p.tangential_damping_N_s_m * force_tangential;
     const double limit_N = p.friction_coefficient * std::abs(normal_N);
     const double trial_sq = tangential_force.squaredNorm();
     if (trial_sq > limit_N * limit_N) {  // sliding: cut back to the Coulomb limit (Eq. 3)
@@ -293,6 +314,8 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
 
   history.tangential_displacement_m = displacement;
   history.contact_velocity_m_s = contact_velocity;
+  history.non_spring_force_change_N =
+      history.touching ? Vec3(non_spring_force - history.non_spring_force_N) : Vec3::Zero();
   history.non_spring_force_N = non_spring_force;
   history.torque_i_Nm = out.torque_i_Nm;
   history.torque_j_Nm = out.torque_j_Nm;
