@@ -222,7 +222,7 @@ TEST_CASE(
           CHECK((drift - predicted).norm() <= 0.05 * predicted.norm() + 1e-12 * angular_scale);
           CHECK(drift.norm() > 1e-3 * torque_bound);  // the paper's lever arm does not conserve L
           MESSAGE("paper's lever arm R, R_j/R_i = "
-                  << r_j / radius << (allow_tension ? ", tension" : "")
+                  << r_j / radius << std::string(allow_tension ? ", tension" : "")
                   << ": |dL| / (R_i J_t) = " << drift.norm() / (radius * tangential_impulse)
                   << ", max delta / R_i = " << max_overlap / radius);
         }

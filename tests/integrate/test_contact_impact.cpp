@@ -126,6 +126,7 @@ TEST_CASE("oblique sphere-wall impacts: gross sliding follows the rigid-body imp
   const double impulse_speed = mu_table1 * (1 + e_n) * v_n;  // tangential impulse / m
   const double dt = closed_form(k_table1, c_table1, m, false).duration_s / 100;
   std::string table;
+  double worst_sliding[2] = {0.0, 0.0};  // relative deviations from rigid-body theory, per lever
   for (const auto lever : {contact::LeverArm::radius, contact::LeverArm::contact_point}) {
     auto law = table1();
     law.lever_arm = lever;
@@ -154,15 +155,21 @@ TEST_CASE("oblique sphere-wall impacts: gross sliding follows the rigid-body imp
       if (ratio > threshold) {  // gross sliding
         const double tolerance =
             (lever == contact::LeverArm::radius ? 1e-3 : max_overlap / radius) * impulse_speed;
-        CHECK(std::abs(end.v[0] - (ratio * v_n - impulse_speed)) <= 1e-3 * impulse_speed);
-        CHECK(std::abs(radius * end.w[1] - 2.5 * impulse_speed) <= 2.5 * tolerance);
+        const double v_error = std::abs(end.v[0] - (ratio * v_n - impulse_speed)) / impulse_speed;
+        const double w_error =
+            std::abs(radius * end.w[1] - 2.5 * impulse_speed) / (2.5 * impulse_speed);
+        CHECK(v_error <= 1e-3);
+        CHECK(w_error <= tolerance / impulse_speed);
+        double& worst = worst_sliding[lever == contact::LeverArm::radius ? 0 : 1];
+        worst = std::max({worst, v_error, w_error});
       }
     }
   }
-  MESSAGE("oblique impacts, Table 1, e_n = " << e_n << ", gross sliding above v_t/v_n = "
-                                             << threshold << " (rigid body: v_t' = v_t - "
-                                             << impulse_speed << " m/s)\n"
-                                             << table);
+  MESSAGE("oblique impacts, Table 1, e_n = "
+          << e_n << ", gross sliding above v_t/v_n = " << threshold << " (rigid body: v_t' = v_t - "
+          << impulse_speed << " m/s); worst relative deviation in gross sliding: "
+          << worst_sliding[0] << " (lever R), " << worst_sliding[1] << " (lever R - delta/2)\n"
+          << table);
 }
 
 TEST_CASE("oblique impact in sticking: the tangential spring reverses the contact-point velocity") {
