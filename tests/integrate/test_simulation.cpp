@@ -59,6 +59,14 @@ struct CountsSteps {
   BodyResult body_force(const Particles&, Index, const StepContext&) const { return {}; }
   void end_step(const Particles&, const StepContext&) { ++calls; }
 };
+/// A field policy whose force depends on time, counting its evaluations.
+struct CountingField {
+  int evaluations = 0;
+  void compute_field(const Particles& p, const Domain&, const StepContext& c, FieldOutput& out) {
+    ++evaluations;
+    for (Index i = 0; i < p.size(); ++i) out.force_N[i] += Vec3(c.time_s, 0, 0);
+  }
+};
 /// A search that counts its updates, to show a scene without pair policies never asks for pairs.
 struct CountingSearch {
   int* updates;
@@ -244,4 +252,25 @@ TEST_CASE("a checkpoint restores a run bit for bit") {
   CHECK(b.particles().position()[0] == a.particles().position()[0]);
   CHECK(b.particles().velocity()[0] == a.particles().velocity()[0]);
   CHECK(b.energy().drag_work_J == a.energy().drag_work_J);
+}
+
+TEST_CASE("a slow field policy is evaluated every K steps and its force held in between") {
+  using Physics = Forces<Slow<CountingField>>;
+  SimulationOptions options{.time_step_s = 1.0, .slow_interval_steps = 5};
+  Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{one_particle(1.0), open_box, Physics{},
+                                                               options};
+  CHECK(sim.forces().get<0>().evaluations == 1);  // the initial evaluation
+  sim.run(12);
+  CHECK(sim.forces().get<0>().evaluations == 3);  // and steps 5 and 10
+  CHECK(sim.particles().force()[0][0] == 10.0);   // held since step 10 (t = 10 s)
+  // v = sum of the half kicks of the held forces: (0 + 0)/2 ... analytic sum of the held values
+  double v = 0.0, held = 0.0;
+  for (int n = 1; n <= 12; ++n) {
+    v += 0.5 * held;
+    if (n % 5 == 0) held = n;
+    v += 0.5 * held;
+  }
+  CHECK(sim.particles().velocity()[0][0] == doctest::Approx(v).epsilon(1e-14));
+  static_assert(time_scale_of<Slow<CountingField>>() == TimeScale::slow);
+  static_assert(time_scale_of<CountingField>() == TimeScale::fast);
 }

@@ -30,6 +30,15 @@
 
 namespace mrfluid {
 
+/// Marks a field policy as slow for multiple time stepping (SimulationOptions::slow_interval_steps):
+/// `Forces<..., Slow<magnetic::MutualDipoles<...>>>`. Everything else is P's own.
+template <class P>
+struct Slow : P {
+  using P::P;
+  explicit Slow(P policy) : P(std::move(policy)) {}
+  static constexpr TimeScale time_scale = TimeScale::slow;
+};
+
 /// What to do when the time step exceeds the stability estimate.
 enum class TimeStepCheck : std::uint8_t { error, warn, ignore };
 
@@ -42,6 +51,9 @@ struct SimulationOptions {
   /// Extra surface-gap range [m] the neighbour list must cover beyond what the pair policies
   /// need, e.g. for cluster analysis of near-contacts by observers.
   double extra_neighbour_gap_m = 0.0;
+  /// Multiple time stepping: field policies declaring `time_scale = TimeScale::slow` (or wrapped
+  /// in Slow<P>) are evaluated every this many steps and their forces held in between (>= 1).
+  std::uint64_t slow_interval_steps = 1;
   WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
 };
 
@@ -51,6 +63,10 @@ class Simulation;
 template <class Stepper, class Search, class... Policies>
   requires neighbour::NeighbourSearch<Search>
 class Simulation<Stepper, Search, Forces<Policies...>> {
+  static_assert(((time_scale_of<Policies>() == TimeScale::fast || FieldForce<Policies>) && ...),
+                "mrfluid::Simulation: only field policies may be slow (time_scale = "
+                "TimeScale::slow); pair and body policies are evaluated every step");
+
  public:
   using ForceSet = Forces<Policies...>;
 
@@ -64,6 +80,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     particles_.validate(domain_);
     require_in_range("SimulationOptions::time_step_safety", options_.time_step_safety, 1e-6, 1.0);
     require_non_negative("SimulationOptions::extra_neighbour_gap_m", options_.extra_neighbour_gap_m);
+    if (options_.slow_interval_steps < 1) {
+      throw InvalidArgument("SimulationOptions::slow_interval_steps", "0", "an integer >= 1");
+    }
     for (Index i = 0; i < particles_.size(); ++i) domain_.wrap(particles_.position()[i], particles_.image()[i]);
     particle_states_.resize(particles_.size());
     set_time_step(options_.time_step_s);
@@ -249,6 +268,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     particle_states_.save(out);
     out.write(drag_);
     out.write(added_mass_);
+    out.write(slow_force_);
+    out.write(slow_torque_);
+    out.write(slow_stored_J_);
     forces_.for_each([&](const auto& p, auto) {
       if constexpr (Serializable<std::decay_t<decltype(p)>>) p.save(out);
     });
@@ -266,6 +288,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     particle_states_.load(in);
     in.read(drag_);
     in.read(added_mass_);
+    in.read(slow_force_);
+    in.read(slow_torque_);
+    in.read(slow_stored_J_);
     forces_.for_each([&](auto& p, auto) {
       if constexpr (Serializable<std::decay_t<decltype(p)>>) p.load(in);
     });
@@ -320,13 +345,39 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     double boundary = 0.0;
 
     if constexpr (ForceSet::any_field) {
+      // Fast field policies every evaluation; slow ones (time_scale == slow) every
+      // slow_interval_steps-th step into their own arrays, whose forces are held in between.
+      const bool refresh_slow = initial || ctx.step % options_.slow_interval_steps == 0;
+      if constexpr (any_slow_field) {
+        if (refresh_slow) {
+          slow_force_.assign(particles_.size(), Vec3::Zero());
+          slow_torque_.assign(particles_.size(), Vec3::Zero());
+          slow_stored_J_ = 0.0;
+        }
+      }
       forces_.for_each([&](auto& p, auto) {
-        if constexpr (FieldForce<std::decay_t<decltype(p)>>) {
-          FieldOutput out{f, t, particles_.magnetic_moment(), 0.0};
-          p.compute_field(std::as_const(particles_), domain_, ctx, out);
-          stored += out.stored_energy_J;
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (FieldForce<P>) {
+          if constexpr (time_scale_of<P>() == TimeScale::slow) {
+            if (refresh_slow) {
+              FieldOutput out{slow_force_, slow_torque_, particles_.magnetic_moment(), 0.0};
+              p.compute_field(std::as_const(particles_), domain_, ctx, out);
+              slow_stored_J_ += out.stored_energy_J;
+            }
+          } else {
+            FieldOutput out{f, t, particles_.magnetic_moment(), 0.0};
+            p.compute_field(std::as_const(particles_), domain_, ctx, out);
+            stored += out.stored_energy_J;
+          }
         }
       });
+      if constexpr (any_slow_field) {
+        for (Index i = 0; i < particles_.size(); ++i) {
+          f[i] += slow_force_[i];
+          t[i] += slow_torque_[i];
+        }
+        stored += slow_stored_J_;
+      }
     }
     if constexpr (ForceSet::any_pair) pair_pass(ctx, stored, dissipated);
     if constexpr (ForceSet::any_body) body_pass(ctx, stored, dissipated, boundary);
@@ -507,6 +558,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
   }
 
+  static constexpr bool any_slow_field =
+      ((FieldForce<Policies> && time_scale_of<Policies>() == TimeScale::slow) || ...);
+
   Particles particles_;
   Domain domain_;
   ForceSet forces_;
@@ -514,6 +568,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   Search search_;
   PairStore<Policies...> pair_store_;
   ParticleStore<Policies...> particle_states_;
+  std::vector<Vec3> slow_force_;   ///< held forces of the slow field policies [N]
+  std::vector<Vec3> slow_torque_;  ///< held torques of the slow field policies [N m]
+  double slow_stored_J_ = 0.0;
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
   FlagBuffer flags_;
