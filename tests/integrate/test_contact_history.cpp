@@ -208,3 +208,45 @@ TEST_CASE("random dense periodic packing: the contact forces sum to zero every s
   CHECK(contacts > 300 * 40);
   CHECK(worst <= 1e-14);
 }
+
+TEST_CASE("a checkpoint in mid-contact restores the histories: the run continues bit for bit") {
+  // Pair and wall histories (pair_state_type, particle_state_type) travel with Simulation::save.
+  const Domain box{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
+  auto scene = [&] {
+    Particles p;
+    p.add({.position_m = Vec3(5e-5, 5e-5, radius + 3e-8),
+           .velocity_m_s = Vec3(0.05, 0.0, -0.1),
+           .angular_velocity_rad_s = Vec3(0, 0, 2e4),
+           .radius_m = radius,
+           .density_kg_m3 = density});
+    p.add({.position_m = Vec3(5e-5 + 2 * radius + 1e-8, 5e-5, radius + 2e-7),
+           .velocity_m_s = Vec3(-0.05, 0.01, -0.1),
+           .radius_m = radius,
+           .density_kg_m3 = density});
+    return p;
+  };
+  using Sim = Simulation<VelocityVerlet, neighbour::AllPairs,
+                         Forces<contact::LinearSpringDashpot, contact::PlaneWalls>>;
+  const auto forces =
+      Forces{contact::LinearSpringDashpot{table1()}, contact::PlaneWalls{table1(), box}};
+  Sim straight{scene(), box, forces, SimulationOptions{.time_step_s = 1e-7}};
+  Sim interrupted{scene(), box, forces, SimulationOptions{.time_step_s = 1e-7}};
+  for (int step = 0; step < 12; ++step) interrupted.step();
+  REQUIRE(interrupted.pair_states<0>()[0].touching);
+  REQUIRE(interrupted.particle_states<1>()[0].history[contact::PlaneWalls::lower].touching);
+  OutArchive archive;
+  interrupted.save(archive);
+  Sim resumed{scene(), box, forces, SimulationOptions{.time_step_s = 1e-7}};
+  InArchive in(archive.bytes());
+  resumed.load(in);
+  for (int step = 0; step < 60; ++step) {
+    straight.step();
+    if (step >= 12) resumed.step();
+  }
+  for (Index i = 0; i < 2; ++i) {
+    CHECK(resumed.particles().position()[i] == straight.particles().position()[i]);
+    CHECK(resumed.particles().velocity()[i] == straight.particles().velocity()[i]);
+    CHECK(resumed.particles().angular_velocity()[i] == straight.particles().angular_velocity()[i]);
+  }
+  CHECK(resumed.energy().dissipated_J == straight.energy().dissipated_J);
+}
