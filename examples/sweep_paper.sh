@@ -20,6 +20,7 @@ esac
 bin=${MRFLUID_BIN:-$root/build/release/examples}
 [[ -x "$bin/$exe" ]] || { echo "sweep_paper.sh: $bin/$exe not built (bash cmake/mrfluid.sh run)" >&2; exit 2; }
 base="$root/out/sweep_$scene"
+mkdir -p "$base"
 folders=()
 jobs=()
 for J in "${polarizations[@]}"; do
