@@ -191,6 +191,14 @@ TEST_CASE("random dense periodic packing: the contact forces sum to zero every s
       SimulationOptions{.time_step_s = 5e-8}};
   double worst = 0.0;
   int contacts = 0;
+  const EnergyLedger start = sim.energy();
+  auto verlet_energy_term = [](const Particles& q, double h) {
+    double sum = 0.0;
+    for (Index i = 0; i < q.size(); ++i)
+      sum += h * h * q.force()[i].squaredNorm() / (8 * q.mass()[i]);
+    return sum;
+  };
+  const double start_verlet_term = verlet_energy_term(sim.particles(), 5e-8);
   for (int step = 0; step < 300; ++step) {
     sim.step();
     Vec3 total = Vec3::Zero();
@@ -203,8 +211,16 @@ TEST_CASE("random dense periodic packing: the contact forces sum to zero every s
     worst = std::max(worst, total.norm() / magnitude);
     for (const auto& record : sim.pairs()) contacts += record.force_i_N.norm() > 0.0 ? 1 : 0;
   }
+  // Many contacts opening, closing, clipped and grazing: the ledger still closes, up to the
+  // velocity Verlet term (h^2/8m) |F|^2 of the forces acting at the start and at the end.
+  const EnergyLedger end = sim.energy();
+  const double verlet_term = verlet_energy_term(sim.particles(), 5e-8) - start_verlet_term;
+  const double closure = std::abs(end.total_J() - verlet_term - start.total_J()) / start.total_J();
   MESSAGE("packing fraction " << volume / box.volume() << ", " << contacts / 300.0
-                              << " contacts per step; worst |sum F| / sum |F| = " << worst);
+                              << " contacts per step; worst |sum F| / sum |F| = " << worst
+                              << "; energy ledger closure " << closure << " of the initial energy, "
+                              << end.dissipated_J / start.total_J() << " dissipated");
+  CHECK(closure < 1e-4);
   CHECK(contacts > 300 * 40);
   CHECK(worst <= 1e-14);
 }

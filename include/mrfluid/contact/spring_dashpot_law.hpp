@@ -118,7 +118,7 @@ struct ContactHistory {
   Vec3 contact_velocity_m_s = Vec3::Zero();
   /// The force on i at the last evaluation less its normal spring part [N] (for the work).
   Vec3 non_spring_force_N = Vec3::Zero();
-  /// Its change since the evaluation before (zero at the onset) [N], to extrapolate it.
+  /// Its change since the evaluation before (zero at and just after the onset) [N].
   Vec3 non_spring_force_change_N = Vec3::Zero();
   Vec3 torque_i_Nm = Vec3::Zero();  ///< torque on i at the last evaluation [N m]
   Vec3 torque_j_Nm = Vec3::Zero();  ///< torque on j at the last evaluation [N m]
@@ -126,6 +126,7 @@ struct ContactHistory {
   double time_step_s = 0.0;         ///< dt of the last evaluation [s] (0: the initial one)
   bool touching = false;            ///< delta > 0 at the last evaluation
   bool pressed = false;             ///< the normal spring acted (touching and, no tension, F_n > 0)
+  bool onset = false;               ///< the last evaluation weighted its forces for an onset
 };
 
 /// One contact as the law sees it. j is a sphere, or a wall (angular_velocity_j = 0).
@@ -251,7 +252,8 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
   double spring_weight = 1.0;
   double contact_time_s = dt_s;
   const double approach_m = contact_velocity.dot(n) * dt_s;
-  if (resolved && !history.touching && approach_m > delta) {
+  const bool onset = resolved && !history.touching && approach_m > delta;
+  if (onset) {
     const double phi = delta / approach_m;
     dashpot_weight = phi + 0.5;
     spring_weight = 0.5 * (1.0 + phi);
@@ -314,8 +316,9 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
 
   history.tangential_displacement_m = displacement;
   history.contact_velocity_m_s = contact_velocity;
-  history.non_spring_force_change_N =
-      history.touching ? Vec3(non_spring_force - history.non_spring_force_N) : Vec3::Zero();
+  history.non_spring_force_change_N = history.touching && !history.onset
+                                          ? Vec3(non_spring_force - history.non_spring_force_N)
+                                          : Vec3::Zero();
   history.non_spring_force_N = non_spring_force;
   history.torque_i_Nm = out.torque_i_Nm;
   history.torque_j_Nm = out.torque_j_Nm;
@@ -323,6 +326,7 @@ inline ContactOutcome evaluate_contact(const SpringDashpotParameters& p, const C
   history.time_step_s = dt_s;
   history.touching = true;
   history.pressed = pressed;
+  history.onset = onset;
   return out;
 }
 
