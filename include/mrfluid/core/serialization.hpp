@@ -78,6 +78,7 @@ class InArchive {
     read(n);
     need(n * sizeof(T));
     values.resize(n);
+    if (n == 0) return;  // an empty vector's data() may be null, and memcpy(null, ...) is undefined
     std::memcpy(static_cast<void*>(values.data()), bytes_.data() + offset_, n * sizeof(T));
     offset_ += n * sizeof(T);
   }
