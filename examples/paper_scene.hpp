@@ -1,29 +1,12 @@
 #pragma once
-// The scenes of Tsujimoto et al. 2025, §3 (Table 1), shared by paper_chain_formation.cpp (§3.2,
-// still fluid) and paper_shear_flow.cpp (§3.3, the upper wall and a Couette flow moving in +x).
-// The paper's parameters live here, in the examples, not in the library.
-//
-// Physics: DEM contact between spheres and with the two z walls (Eqs. 1-5), Schiller-Naumann
-// drag with added mass (Eqs. 6-8; the history term left out, as in the paper) and Stokes
-// rotational drag, mutual induced dipoles in the field of the two cuboid magnets (Eqs. 9-11)
-// with the overlap-regularised interaction and the scene's long-range treatment (PaperDipoleSum).
-// Outputs: <output>/timeseries.csv, snapshots (extended XYZ and VTK), manifest.json.
+// The command-line programs of the paper scenes (paper_physics.hpp holds their physics): flags
+// and scene file, outputs (<output>/timeseries.csv, snapshots in extended XYZ and VTK,
+// manifest.json), a progress line.
+#include "paper_physics.hpp"
+
 #include <mrfluid/analysis/analysis.hpp>
-#include <mrfluid/contact/linear_spring_dashpot.hpp>
-#include <mrfluid/contact/plane_walls.hpp>
-#include <mrfluid/core/random_packing.hpp>
-#include <mrfluid/fluid/added_mass.hpp>
-#include <mrfluid/fluid/couette_flow.hpp>
-#include <mrfluid/fluid/rotational_drag.hpp>
-#include <mrfluid/fluid/schiller_naumann.hpp>
-#include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/io/io.hpp>
-#include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/dipole.hpp>
-#include <mrfluid/magnetic/mutual_dipoles.hpp>
-#include <mrfluid/magnetic/isolated_sum.hpp>
-#include <mrfluid/magnetic/volume_averaged_dipole.hpp>
-#include <mrfluid/neighbour/verlet_list.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -37,38 +20,6 @@
 namespace paper {
 
 using namespace mrfluid;
-
-enum class Scene { chain_formation, shear_flow };
-
-/// The long-range treatment of the dipole sum and the overlap-regularised kernel of the scenes.
-using PaperDipoleSum = magnetic::IsolatedSum<magnetic::VolumeAveragedDipole>;
-inline PaperDipoleSum paper_dipole_sum(const Domain& /*cell*/) { return PaperDipoleSum{}; }
-inline constexpr const char* paper_dipole_sum_name = "isolated cell, volume-averaged dipoles";
-
-/// Table 1 and §3.1; every value can be changed from the command line or a scene file.
-struct Config {
-  double polarization_T = 0.3;         ///< J of both magnets (the paper's "magnetization")
-  double duration_s = 10e-3;
-  std::string output;                  ///< default ./out/<scene>
-  std::uint64_t seed = 1;
-  double snapshot_interval_s = 1e-4;
-  int threads = 1;
-  std::uint64_t magnetic_interval = 10;  ///< steps between mutual-dipole solves (forces held between)
-  double contact_stiffness_N_m = 3.0;  ///< k_n = k_s (Table 1: 3.0)
-  double time_step_s = 1e-7;           ///< Table 1
-  double max_overlap_warning = 0.05;   ///< runaway detector threshold, overlap / diameter
-  double wall_speed_m_s = 0.1;         ///< shear scene: upper wall speed along +x (§3.3)
-  // Fixed by the paper (§3.1, Table 1):
-  static constexpr int particles = 362;
-  static constexpr double radius_m = 5e-6;
-  static constexpr double particle_density_kg_m3 = 7870.0;
-  static constexpr double relative_permeability = 3000.0;
-  static constexpr double fluid_density_kg_m3 = 828.5;
-  static constexpr double viscosity_Pa_s = 0.01;
-  static constexpr double damping_N_s_m = 1e-6;
-  static constexpr double friction = 0.5;
-  static constexpr double cell_m = 1e-4;
-};
 
 /// A CLI11 check that the text is a number in (lo, hi) or [lo, hi], with a short message.
 inline CLI::Validator number_in(double lo, double hi, bool open_low = false) {
@@ -146,17 +97,6 @@ inline int parse(int argc, char** argv, Scene scene, Config& c) {
   return -1;
 }
 
-inline Particles paper_particles(const Domain& box, std::uint64_t seed) {
-  const std::vector<double> radii(Config::particles, Config::radius_m);
-  const auto centres = random_packing(box, radii, {.seed = seed, .surface_clearance_m = 0.05 * Config::radius_m});
-  Particles p;
-  for (const Vec3& x : centres) {
-    p.add({.position_m = x, .radius_m = Config::radius_m, .density_kg_m3 = Config::particle_density_kg_m3,
-           .relative_permeability = Config::relative_permeability});
-  }
-  return p;
-}
-
 /// A progress line on stderr about every two seconds: simulated time, steps per second, ETA.
 class Progress {
  public:
@@ -181,37 +121,14 @@ class Progress {
 
 template <class Flow>
 int run(Scene scene, const Config& c, Flow flow) {
-  const Domain box{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
-  const contact::SpringDashpotParameters law{
-      .normal_stiffness_N_m = c.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
-      .tangential_stiffness_N_m = c.contact_stiffness_N_m, .tangential_damping_N_s_m = Config::damping_N_s_m,
-      .friction_coefficient = Config::friction};
-  const fluid::FluidProperties oil{.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
-  const Vec3 upper_wall_velocity = scene == Scene::shear_flow ? Vec3(c.wall_speed_m_s, 0, 0) : Vec3::Zero();
-
-  using Magnetics = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization,
-                                            PaperDipoleSum>;
-  using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<Flow>,
-                         fluid::AddedMass<Flow>, fluid::RotationalDrag<Flow>, Slow<Magnetics>>;
-  Physics physics{contact::LinearSpringDashpot{law},
-                  contact::PlaneWalls{law, box, Vec3::Zero(), upper_wall_velocity},
-                  fluid::SchillerNaumannDrag<Flow>{oil, flow},
-                  fluid::AddedMass<Flow>{oil, flow},
-                  fluid::RotationalDrag<Flow>{oil, flow},
-                  Slow<Magnetics>{Magnetics{magnetic::paper_magnets(c.polarization_T), magnetic::LinearMagnetization{},
-                                            magnetic::MutualSolverParameters{}, paper_dipole_sum(box)}}};
-
-  Particles particles = paper_particles(box, c.seed);
-  SimulationOptions options{.time_step_s = c.time_step_s,
-                            .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
-                            .slow_interval_steps = c.magnetic_interval};
   std::uint64_t warnings = 0;
-  options.warnings = [&](const Warning& w) {
+  auto sink = [&](const Warning& w) {
     if (++warnings <= 5) std::fprintf(stderr, "\n%s: warning: %s\n", name(scene), w.message.c_str());
     if (warnings == 5) std::fprintf(stderr, "%s: (further warnings counted, not shown)\n", name(scene));
   };
-  using Sim = Simulation<VelocityVerlet, neighbour::VerletList<>, Physics>;
-  Sim sim{std::move(particles), box, std::move(physics), options, neighbour::VerletList<>{0.1 * Config::radius_m}};
+  auto sim = make_simulation(scene, c, flow, sink);
+  const Domain& box = sim.domain();
+  const Vec3 upper_wall_velocity = upper_wall_velocity_of(scene, c);
 
   const std::filesystem::path out = c.output;
   const std::filesystem::path snapshots = out / "snapshots";
