@@ -13,7 +13,7 @@
 set -euo pipefail
 
 # The example that `run` builds and runs (a target built from examples/<name>.cpp).
-MAIN_EXAMPLE=dem_settling
+MAIN_EXAMPLE=paper_chain_formation
 
 # What a build needs: compiler, build tools, the libraries tests/examples/benchmarks use.
 PACKAGES=(cmake g++ ninja-build libeigen3-dev doctest-dev libbenchmark-dev libcli11-dev
@@ -21,7 +21,7 @@ PACKAGES=(cmake g++ ninja-build libeigen3-dev doctest-dev libbenchmark-dev libcl
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir="$root/build/release"
-results_dir="$root/build/results/$MAIN_EXAMPLE"
+results_dir="$root/out/$MAIN_EXAMPLE"
 jobs=${MRFLUID_JOBS:-$(nproc 2>/dev/null || echo 2)}
 
 say() { printf '[mrfluid] %s\n' "$*"; }
@@ -80,13 +80,22 @@ cmd_run() {
   configure
   say "building $MAIN_EXAMPLE"
   cmake --build "$build_dir" --target "$MAIN_EXAMPLE" -j "$jobs"
-  mkdir -p "$results_dir"
-  say "running $MAIN_EXAMPLE in $results_dir"
+  # The results go to out/<example>/ unless the caller names another --output.
+  local output_args=(--output "$results_dir") a
+  for a in "$@"; do [[ $a == --output || $a == --output=* ]] && output_args=(); done
+  say "running $MAIN_EXAMPLE $* (the paper's 0.3 T case by default; --help lists the flags)"
   local status=0
-  (cd "$results_dir" && "$build_dir/examples/$MAIN_EXAMPLE" "$@") 2>&1 | tee "$results_dir/output.txt" ||
-    status=$?
-  [[ $status -eq 0 ]] || die "$MAIN_EXAMPLE failed (exit status $status); its output is in $results_dir/output.txt"
-  say "done. Results: $results_dir (the console output is in output.txt there)"
+  (cd "$root" && "$build_dir/examples/$MAIN_EXAMPLE" "${output_args[@]}" "$@") || status=$?
+  [[ $status -eq 0 ]] || die "$MAIN_EXAMPLE failed (exit status $status)"
+  if [[ ${#output_args[@]} -gt 0 ]]; then
+    local python_bin=/usr/bin/python3
+    [[ -x $python_bin ]] || python_bin=python3
+    "$python_bin" "$root/examples/plot_paper.py" "$results_dir" --figures "$results_dir/figures" ||
+      say "plotting failed (needs matplotlib: apt-get install python3-matplotlib)"
+    say "done. Results: $results_dir (timeseries.csv, snapshots/, manifest.json); pictures: $results_dir/figures"
+  else
+    say "done. Plot with: /usr/bin/python3 examples/plot_paper.py <your --output folder>"
+  fi
 }
 
 cmd_test() {
