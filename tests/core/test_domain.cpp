@@ -33,3 +33,12 @@ TEST_CASE("an empty or inverted box is rejected, naming the axis and values") {
   CHECK_THROWS_AS(Domain(Vec3::Zero(), Vec3(1, 1, -1), {true, true, false}), mrfluid::InvalidArgument);
   CHECK_THROWS_AS(Domain(Vec3::Zero(), Vec3(1, 1, NAN), {true, true, false}), mrfluid::InvalidArgument);
 }
+
+TEST_CASE("wrapping a non-finite or absurdly distant position leaves it for the finiteness check") {
+  const Domain box{Vec3::Zero(), Vec3::Constant(1.0), {true, true, false}};
+  Vec3 x(1e300, NAN, 0.5);
+  ImageCount image = ImageCount::Zero();
+  box.wrap(x, image);
+  CHECK(image == ImageCount::Zero());
+  CHECK(x[0] == 1e300);
+}

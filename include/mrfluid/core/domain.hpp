@@ -60,6 +60,9 @@ class Domain {
     for (int k = 0; k < 3; ++k) {
       if (!periodic_[static_cast<std::size_t>(k)]) continue;
       const double shift = std::floor((position[k] - lo_[k]) * inverse_length_[k]);
+      // A position that is not finite or absurdly far away (a diverging run) is left for the
+      // caller's finiteness check rather than overflowing the image counter.
+      if (!(std::abs(shift) < 1e9)) continue;
       if (shift != 0.0) {
         position[k] -= shift * length_[k];
         image[k] += static_cast<std::int32_t>(shift);

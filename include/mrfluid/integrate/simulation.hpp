@@ -242,6 +242,11 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
     time_s_ += h;
     for (Index i = 0; i < particles_.size(); ++i) {
+      if (!x[i].allFinite()) {
+        throw SimulationError(step_ + 1, describe(Flag{"non-finite position of a particle (diverging run), x [m]",
+                                                       particles_.id()[i], -1, x[i].norm(), Severity::error},
+                                                  step_ + 1, time_s_));
+      }
       if (!domain_.inside_bounded_extent(x[i])) {
         throw SimulationError(step_ + 1, describe(Flag{"particle centre left the bounded extent of the domain "
                                                        "(tunnelled through a wall); its coordinate [m]",
