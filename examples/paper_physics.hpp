@@ -19,7 +19,7 @@
 #include <mrfluid/fluid/schiller_naumann.hpp>
 #include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
-#include <mrfluid/magnetic/isolated_sum.hpp>
+#include <mrfluid/magnetic/slab_ewald_sum.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
@@ -34,10 +34,14 @@ using namespace mrfluid;
 
 enum class Scene { chain_formation, shear_flow };
 
-/// The long-range treatment of the dipole sum and the overlap-regularised kernel of the scenes.
-using PaperDipoleSum = magnetic::IsolatedSum<magnetic::VolumeAveragedDipole>;
+/// The long-range treatment: the cell is periodic in x and y (§3.1), so the dipoles of every
+/// lateral image count, including the slab's own demagnetization, which roughly halves the
+/// magnetic forces against an isolated cell (docs/magnetics.md); summed by a 2D Ewald sum with a
+/// tabulated smooth part, with the overlap-regularised kernel for the pair's own image.
+using PaperDipoleSum = magnetic::SlabEwaldSum<magnetic::VolumeAveragedDipole>;
 inline PaperDipoleSum paper_dipole_sum(const Domain& /*cell*/) { return PaperDipoleSum{}; }
-inline constexpr const char* paper_dipole_sum_name = "isolated cell, volume-averaged dipoles";
+inline constexpr const char* paper_dipole_sum_name =
+    "slab Ewald (periodic x, y), volume-averaged dipoles, tabulated (64 cells per period)";
 
 /// Table 1 and §3.1; every value can be changed from the command line or a scene file.
 struct Config {
