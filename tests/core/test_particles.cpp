@@ -1,17 +1,19 @@
 // Particles: derived quantities and validation of every field.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/core/particles.hpp>
 
 #include <cmath>
 
 using namespace mrfluid;
+using mrfluid::test::relative;
 
 TEST_CASE("mass and moment of inertia follow from radius and density") {
   Particles p;
   p.add({.position_m = Vec3::Zero(), .radius_m = 5e-6, .density_kg_m3 = 7870.0});
   const double mass = 7870.0 * 4.0 / 3.0 * constants::pi * std::pow(5e-6, 3);
-  CHECK(p.mass()[0] == doctest::Approx(mass).epsilon(1e-14));
-  CHECK(p.inertia()[0] == doctest::Approx(0.4 * mass * 25e-12).epsilon(1e-14));
+  CHECK(p.mass()[0] == relative(mass, 1e-14));
+  CHECK(p.inertia()[0] == relative(0.4 * mass * 25e-12, 1e-14));
   CHECK(p.id()[0] == 0);
 }
 
