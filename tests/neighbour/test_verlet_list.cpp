@@ -5,6 +5,7 @@
 #include "neighbour_test_support.hpp"
 
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/core/serialization.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
@@ -17,6 +18,7 @@ using mrfluid::InArchive;
 using mrfluid::OutArchive;
 using mrfluid::Particles;
 using mrfluid::Vec3;
+using mrfluid::test::relative;
 using mrfluid::neighbour::AllPairs;
 using mrfluid::neighbour::RebuildReason;
 using mrfluid::neighbour::VerletList;
@@ -108,7 +110,7 @@ TEST_CASE("a wrap across a periodic face is no displacement; a bounded axis does
   REQUIRE(image[0] == -1);
   p.position()[0] = x;
   CHECK_FALSE(verlet.update(p, d, 0.0));
-  CHECK(verlet.max_displacement_m() == doctest::Approx(0.3e-6).epsilon(1e-9));
+  CHECK(verlet.max_displacement_m() == relative(0.3e-6, 1e-9));
 }
 
 TEST_CASE("rebuilds on a changed particle count, gap or domain, and after invalidate") {
