@@ -2,6 +2,7 @@
 // validation, sign convention, Eqs. 1-5, the no-tension rule, the Coulomb cap, torques and their
 // balance, the rotation and reset of the tangential history, checkpoints and the stability limit.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 using namespace mrfluid;
 using contact::ContactHistory;
 using contact::LinearSpringDashpot;
+using mrfluid::test::relative;
 
 namespace {
 
@@ -116,12 +118,12 @@ TEST_CASE("two overlapping spheres at rest repel with k_n delta (sign convention
   ContactHistory h;
   const PairResult r = law.pair_force(pair.k, h, context(0.0, flags));
   // The force on i points from j to i (away from j): -n, magnitude k delta.
-  CHECK(pair.k.overlap_m == doctest::Approx(overlap).epsilon(1e-10));
+  CHECK(pair.k.overlap_m == relative(overlap, 1e-10));
   CHECK((r.force_i_N + k_table1 * pair.k.overlap_m * n).norm() <= 1e-15 * k_table1 * overlap);
   CHECK(r.force_i_N.dot(n) < 0.0);
   CHECK(r.torque_i_Nm.norm() == 0.0);
   CHECK(r.stored_energy_J ==
-        doctest::Approx(0.5 * k_table1 * pair.k.overlap_m * pair.k.overlap_m).epsilon(1e-14));
+        relative(0.5 * k_table1 * pair.k.overlap_m * pair.k.overlap_m, 1e-14));
   CHECK(r.dissipated_energy_J == 0.0);
   CHECK(h.touching);
   CHECK(flags.size() == 0);
@@ -136,7 +138,7 @@ TEST_CASE("normal dashpot: F_n = k delta + c d(delta)/dt, and the no-tension rul
     Pair pair(radius, radius, 2 * radius - overlap, n, Vec3(0.05, 0, 0), Vec3(-0.05, 0, 0));
     ContactHistory h;
     const PairResult r = law.pair_force(pair.k, h, context(0.0, flags));
-    CHECK(r.force_i_N[0] == doctest::Approx(-(k_table1 * overlap + c_table1 * 0.1)).epsilon(1e-14));
+    CHECK(r.force_i_N[0] == relative(-(k_table1 * overlap + c_table1 * 0.1), 1e-14));
   }
   SUBCASE("separating faster than k delta / c: no tension, the contact has ended") {
     const LinearSpringDashpot law{table1()};
@@ -162,7 +164,7 @@ TEST_CASE("normal dashpot: F_n = k delta + c d(delta)/dt, and the no-tension rul
     Pair pair(radius, radius, 2 * radius - overlap, n, Vec3(-0.05, 0, 0), Vec3(0.05, 0, 0));
     ContactHistory h;
     const PairResult r = law.pair_force(pair.k, h, context(0.0, flags));
-    CHECK(r.force_i_N[0] == doctest::Approx(-(k_table1 * overlap - c_table1 * 0.1)).epsilon(1e-14));
+    CHECK(r.force_i_N[0] == relative(-(k_table1 * overlap - c_table1 * 0.1), 1e-14));
     CHECK(r.force_i_N[0] > 0.0);  // towards j: tension
   }
 }
@@ -202,11 +204,11 @@ TEST_CASE("Coulomb cap: sliding gives |f_s| = mu |F_n| with the spring carrying 
   for (int step = 0; step < 4; ++step) r = law.pair_force(pair.k, h, context(1e-8, flags));
   const double normal = -r.force_i_N.dot(n);
   const Vec3 tangential = r.force_i_N + normal * n;
-  CHECK(normal == doctest::Approx(k_table1 * overlap).epsilon(1e-12));  // at rest along n
-  CHECK(tangential.norm() == doctest::Approx(mu_table1 * normal).epsilon(1e-12));
+  CHECK(normal == relative(k_table1 * overlap, 1e-12));  // at rest along n
+  CHECK(tangential.norm() == relative(mu_table1 * normal, 1e-12));
   CHECK((tangential.normalized() + v_i.normalized()).norm() < 1e-12);  // opposes the sliding
   CHECK(h.tangential_displacement_m.norm() * k_table1 ==
-        doctest::Approx(tangential.norm()).epsilon(1e-12));
+        relative(tangential.norm(), 1e-12));
   CHECK(h.tangential_displacement_m.dot(v_i) > 0.0);
 }
 
@@ -258,7 +260,7 @@ TEST_CASE("tangential history: rotated into the new tangent plane keeping its le
   Pair pair(radius, radius, 2 * radius - overlap, n);
   (void)law.pair_force(pair.k, h, context(1e-8, flags));
   CHECK(std::abs(h.tangential_displacement_m.dot(n)) <= 1e-15 * 5e-9);
-  CHECK(h.tangential_displacement_m.norm() == doctest::Approx(5e-9).epsilon(1e-12));
+  CHECK(h.tangential_displacement_m.norm() == relative(5e-9, 1e-12));
   // Along the projection of the old displacement onto the new plane.
   const Vec3 projected = u_old - u_old.dot(n) * n;
   CHECK((h.tangential_displacement_m - 5e-9 * projected.normalized()).norm() <= 1e-12 * 5e-9);
@@ -300,7 +302,7 @@ TEST_CASE("an overlap reaching the smaller radius raises an error flag naming th
   CHECK(flags.has_error());
   CHECK(flags[0].id_i == 7);
   CHECK(flags[0].id_j == 9);
-  CHECK(flags[0].value == doctest::Approx(1.1 * radius));
+  CHECK(flags[0].value == relative(1.1 * radius, 1e-12));
 }
 
 TEST_CASE("the history round-trips through a checkpoint archive bit for bit") {
@@ -343,14 +345,14 @@ TEST_CASE("stability limit: normal and tangential-rotational modes of the lighte
     const double factor = timing == contact::ContactTiming::resolved ? 2.0 : 1.0;
     const double expected = std::min(limit(k_table1, c_table1, normal_mass, factor),
                                      limit(k_table1, c_table1, tangential_mass, factor));
-    CHECK(LinearSpringDashpot{params}.max_time_step(p) == doctest::Approx(expected).epsilon(1e-12));
+    CHECK(LinearSpringDashpot{params}.max_time_step(p) == relative(expected, 1e-12));
   }
   // Undamped: 2/omega exactly.
   auto undamped = table1();
   undamped.normal_damping_N_s_m = undamped.tangential_damping_N_s_m = 0.0;
   undamped.tangential_stiffness_N_m = 0.0;
   CHECK(LinearSpringDashpot{undamped}.max_time_step(p) ==
-        doctest::Approx(2.0 / std::sqrt(k_table1 / normal_mass)).epsilon(1e-12));
+        relative(2.0 / std::sqrt(k_table1 / normal_mass), 1e-12));
   Particles single;
   single.add({.radius_m = radius, .density_kg_m3 = density});
   CHECK(std::isinf(LinearSpringDashpot{table1()}.max_time_step(single)));

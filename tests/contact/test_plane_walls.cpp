@@ -2,6 +2,7 @@
 // moving wall's friction and boundary work, the recorded wall forces, validation, checkpoints
 // and the stability limit.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/contact/plane_walls.hpp>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 using namespace mrfluid;
 using contact::PlaneWalls;
 using contact::WallContacts;
+using mrfluid::test::relative;
 
 namespace {
 
@@ -55,17 +57,17 @@ TEST_CASE("each wall pushes an overlapping sphere back into the box with k delta
   for (Index i = 0; i < 3; ++i) {
     const BodyResult r = walls.body_force(p, i, states[i], context(0.0, flags));
     const double expected_z = i == 0 ? k_n * overlap : (i == 1 ? -k_n * overlap : 0.0);
-    CHECK(r.force_N[2] == doctest::Approx(expected_z).epsilon(1e-12));
+    CHECK(r.force_N[2] == relative(expected_z, 1e-12));
     CHECK(r.force_N.head<2>().norm() == 0.0);
     CHECK(r.stored_energy_J ==
-          doctest::Approx(i < 2 ? 0.5 * k_n * overlap * overlap : 0.0).epsilon(1e-12));
+          relative(i < 2 ? 0.5 * k_n * overlap * overlap : 0.0, 1e-12));
   }
   CHECK(states[0].force_N[PlaneWalls::lower][2] > 0.0);
   CHECK(states[0].force_N[PlaneWalls::upper].norm() == 0.0);
   CHECK(states[1].force_N[PlaneWalls::upper][2] < 0.0);
   const auto on_walls = PlaneWalls::force_on_walls_N(states);
-  CHECK(on_walls[PlaneWalls::lower][2] == doctest::Approx(-k_n * overlap).epsilon(1e-12));
-  CHECK(on_walls[PlaneWalls::upper][2] == doctest::Approx(k_n * overlap).epsilon(1e-12));
+  CHECK(on_walls[PlaneWalls::lower][2] == relative(-k_n * overlap, 1e-12));
+  CHECK(on_walls[PlaneWalls::upper][2] == relative(k_n * overlap, 1e-12));
   CHECK(flags.size() == 0);
 }
 
@@ -79,21 +81,25 @@ TEST_CASE("a wall moving along x drags a resting sphere with friction and does w
          .density_kg_m3 = density});
   FlagBuffer flags;
   std::vector<WallContacts> states(1);
-  BodyResult r = walls.body_force(p, 0, states[0], context(0.0, flags));
+  const BodyResult initial = walls.body_force(p, 0, states[0], context(0.0, flags));
+  // Already sliding at the initial evaluation: the tangential dashpot's c_s 0.1 m/s = 1e-7 N
+  // exceeds mu F_n = 3e-8 N, so friction is at the Coulomb limit from the start.
+  CHECK(initial.force_N[0] == relative(mu * -initial.force_N[2], 1e-12));
   const double dt = 1e-8;
-  r = walls.body_force(p, 0, states[0], context(dt, flags));
+  const BodyResult r = walls.body_force(p, 0, states[0], context(dt, flags));
   // Sliding (the contact point moves at -0.1 m/s relative to the wall): f_x = mu F_n, along +x.
   const double normal = -r.force_N[2];
   CHECK(normal > 0.0);
-  CHECK(r.force_N[0] == doctest::Approx(mu * normal).epsilon(1e-12));
+  CHECK(r.force_N[0] == relative(mu * normal, 1e-12));
   // Torque on the sphere: l n x f with n = +z, l = R - delta/2: along +y.
-  CHECK(r.torque_Nm[1] == doctest::Approx((radius - overlap / 2) * r.force_N[0]).epsilon(1e-12));
+  CHECK(r.torque_Nm[1] == relative((radius - overlap / 2) * r.force_N[0], 1e-12));
   // Boundary work: the wall's force at the wall's velocity, averaged over the two half kicks
-  // (the initial evaluation had no tangential force).
-  CHECK(r.boundary_work_J == doctest::Approx(0.5 * r.force_N[0] * wall_speed * dt).epsilon(1e-12));
+  // (trapezoidal: the initial evaluation's force and this one's).
+  CHECK(r.boundary_work_J ==
+        relative(0.5 * (initial.force_N[0] + r.force_N[0]) * wall_speed * dt, 1e-12));
   CHECK(r.dissipated_energy_J > 0.0);
   CHECK(PlaneWalls::force_on_walls_N(states)[PlaneWalls::upper][0] ==
-        doctest::Approx(-r.force_N[0]));
+        relative(-r.force_N[0], 1e-12));
 }
 
 TEST_CASE("the wall history is forgotten once the sphere leaves the wall") {
@@ -158,5 +164,5 @@ TEST_CASE("wall stability limit: the wall side drops out of the effective masses
     return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta) / std::sqrt(k / mass);
   };
   const double expected = std::min(limit(k_n, c_n, m), limit(k_n, c_n, m / 3.5));
-  CHECK(PlaneWalls{table1(), box}.max_time_step(p) == doctest::Approx(expected).epsilon(1e-12));
+  CHECK(PlaneWalls{table1(), box}.max_time_step(p) == relative(expected, 1e-12));
 }
