@@ -1,16 +1,18 @@
 // Domain: minimum image, wrapping with image counters, validation.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/core/domain.hpp>
 
 using mrfluid::Domain;
 using mrfluid::ImageCount;
 using mrfluid::Vec3;
+using mrfluid::test::relative;
 
 TEST_CASE("minimum image brings periodic components into [-L/2, L/2] and leaves bounded ones") {
   const Domain box{Vec3::Zero(), Vec3(1e-4, 2e-4, 1e-4), {true, true, false}};
   const Vec3 d = box.minimum_image(Vec3(0.9e-4, -1.5e-4, 0.9e-4));
-  CHECK(d[0] == doctest::Approx(-0.1e-4).epsilon(1e-12));
-  CHECK(d[1] == doctest::Approx(0.5e-4).epsilon(1e-12));
+  CHECK(d[0] == relative(-0.1e-4, 1e-12));
+  CHECK(d[1] == relative(0.5e-4, 1e-12));
   CHECK(d[2] == 0.9e-4);  // z is bounded: untouched
 }
 
