@@ -24,6 +24,10 @@ using namespace mrfluid::magnetic;
 using namespace mrfluid::magnetic::test_support;
 
 namespace {
+/// Purely relative comparison (doctest's Approx adds an absolute scale of 1).
+doctest::Approx rel(double value, double epsilon) {
+  return doctest::Approx(value).epsilon(epsilon).scale(0.0);
+}
 constexpr double kL = 1e-4;  // the paper's cell [m]
 const Domain kSlab{Vec3::Zero(), Vec3::Constant(kL), {true, true, false}};
 
@@ -83,15 +87,15 @@ SlabEwaldSum<PointDipole> direct_ewald() {
 
 TEST_CASE("Square lattice: the field at a site of equal z-dipoles is -(m/(4 pi L^3)) 4 zeta(3/2) beta(3/2)") {
   const double s = square_lattice_sum();
-  CHECK(s == doctest::Approx(9.0336217).epsilon(1e-7));  // literature value, as a sanity check
+  CHECK(s == rel(9.0336217, 1e-7));  // literature value, as a sanity check
   const SlabEwald ewald(kL, kL);
   Mat3 self;
   ewald.remainder(Vec3::Zero(), self, nullptr);
   const double unit = 1.0 / (4.0 * kPi * kL * kL * kL);
   MESSAGE("S = " << s << ", slab Ewald -4 pi L^3 G_zz = " << -self(2, 2) / unit);
-  CHECK(self(2, 2) == doctest::Approx(-s * unit).epsilon(1e-11));
-  CHECK(self(0, 0) == doctest::Approx(0.5 * s * unit).epsilon(1e-11));
-  CHECK(self(1, 1) == doctest::Approx(0.5 * s * unit).epsilon(1e-11));
+  CHECK(self(2, 2) == rel(-s * unit, 1e-11));
+  CHECK(self(0, 0) == rel(0.5 * s * unit, 1e-11));
+  CHECK(self(1, 1) == rel(0.5 * s * unit, 1e-11));
   CHECK(std::abs(self(0, 1)) < 1e-12 * s * unit);
   CHECK(std::abs(self(0, 2)) < 1e-12 * s * unit);
 
@@ -103,7 +107,7 @@ TEST_CASE("Square lattice: the field at a site of equal z-dipoles is -(m/(4 pi L
       UniformField(Vec3(0, 0, 5e4)), LinearMagnetization{}, with_solver(MutualSolver::direct));
   const Evaluation e = evaluate(model, p, kSlab);
   const double al = alpha(kA, 3000.0);
-  CHECK(e.moment[0].z() == doctest::Approx(al * 5e4 / (1.0 + al * s * unit)).epsilon(1e-11));
+  CHECK(e.moment[0].z() == rel(al * 5e4 / (1.0 + al * s * unit), 1e-11));
   // Rectangular lattice L x 2L: against a direct image sum with the tail at R_c = 400 L.
   const SlabEwald rect(kL, 2 * kL);
   Mat3 rect_self;
@@ -118,7 +122,7 @@ TEST_CASE("Square lattice: the field at a site of equal z-dipoles is -(m/(4 pi L
     }
   }
   sum_zz -= 4.0 * kPi * 0.5 / (rc * 2.0);  // tail -1/(2 R_c A), A = 2, in units of 1/(4 pi)
-  CHECK(rect_self(2, 2) == doctest::Approx(sum_zz * unit).epsilon(1e-6));
+  CHECK(rect_self(2, 2) == rel(sum_zz * unit, 1e-6));
 }
 
 TEST_CASE("Slab Ewald sum agrees with explicit images plus the continuum tail as R_c grows") {
@@ -138,7 +142,7 @@ TEST_CASE("Slab Ewald sum agrees with explicit images plus the continuum tail as
   // With the tail the error falls like R_c^-3 (sheet thickness^2 / R_c^3); without, like 1/R_c.
   CHECK(with_tail.back() < 5e-6);
   CHECK(with_tail[2] / with_tail[3] > 6.0);
-  CHECK(without_tail[2] / without_tail[3] == doctest::Approx(2.0).epsilon(0.1));
+  CHECK(without_tail[2] / without_tail[3] == rel(2.0, 0.1));
   CHECK(without_tail.back() > 100.0 * with_tail.back());
 }
 
@@ -226,7 +230,7 @@ TEST_CASE("Slab Ewald mutual dipoles: force = -grad U with re-solved moments; ta
                                                     << f_err / f_scale << " of the largest");
   CHECK(m_err < 1e-5 * m_scale);
   CHECK(f_err < 1e-4 * f_scale);
-  CHECK(t.energy_J == doctest::Approx(e.energy_J).epsilon(1e-6));
+  CHECK(t.energy_J == rel(e.energy_J, 1e-6));
 
   // F_i = -dU/dx_i, U = -(mu0/2) sum m . H0, by central differences of the direct model.
   double worst = 0.0;
@@ -254,7 +258,7 @@ TEST_CASE("Slab Ewald mutual dipoles: force = -grad U with re-solved moments; ta
     shifted.position()[i] = x;
   }
   const Evaluation s = evaluate(direct, shifted, kSlab);
-  CHECK(s.energy_J == doctest::Approx(e.energy_J).epsilon(1e-10));
+  CHECK(s.energy_J == rel(e.energy_J, 1e-10));
   for (Index i = 0; i < p.size(); ++i) CHECK((s.force[i] - e.force[i]).norm() < 1e-9 * f_scale);
 }
 
@@ -295,12 +299,12 @@ TEST_CASE("Minimum image and image sums: their definitions, continuity across th
     return evaluate(model, q, kSlab).energy_J;
   };
   const double ea = energy(MinimumImageSum<PointDipole>{}, a);
-  CHECK(energy(MinimumImageSum<PointDipole>{}, b) == doctest::Approx(ea).epsilon(1e-9));
+  CHECK(energy(MinimumImageSum<PointDipole>{}, b) == rel(ea, 1e-9));
   const double ia = energy(ImageSum<PointDipole>({.image_radius_m = 3 * kL}), a);
   CHECK(energy(ImageSum<PointDipole>({.image_radius_m = 3 * kL}), b) ==
-        doctest::Approx(ia).epsilon(1e-9));
+        rel(ia, 1e-9));
   const double sa = energy(SlabEwaldSum<PointDipole>{}, a);
-  CHECK(energy(SlabEwaldSum<PointDipole>{}, b) == doctest::Approx(sa).epsilon(1e-9));
+  CHECK(energy(SlabEwaldSum<PointDipole>{}, b) == rel(sa, 1e-9));
   CHECK(ewald_g.allFinite());
   // A sum given the wrong domain says so.
   const Domain cube{Vec3::Zero(), Vec3::Constant(kL), {true, true, true}};

@@ -1,0 +1,225 @@
+#pragma once
+/// \file runaway_overlap.hpp
+/// Runaway-overlap detector (Magnetics II, part 1b): a small policy with an `end_step` hook
+/// (core/concepts.hpp; and an empty `compute_field`, which makes it a member of a force set)
+/// that watches the largest overlap of any pair against a threshold and says
+/// so, with what it would take to hold it.
+///
+/// With the paper's soft spring (k = 3 N/m) the magnetic attraction of touching spheres outgrows
+/// the spring: a touching pair has no stable static balance above a local field of about
+/// 7.7e4 A/m with point dipoles (2.5e4 A/m for a long chain; docs/magnetics.md), and then the
+/// overlap runs away (with point dipoles into the polarization catastrophe; with the regularised
+/// kernel to a large but bounded overlap). Every `check_every_steps` steps, over all pairs
+/// (minimum image on periodic axes, O(N^2): about 0.3 ms for N = 362):
+///
+///     fraction = max_ij delta_ij / (R_i + R_j),    delta_ij = R_i + R_j - |d_ij|,
+///
+/// and when it exceeds `overlap_fraction_threshold` it reports, for that pair:
+///   - the overlap delta [m] and the fraction;
+///   - the local field |H_loc| [A/m] at the pair, (|m_i|/alpha_i + |m_j|/alpha_j)/2 from the moments
+///     the field policy left in Particles (exact for the linear law m = alpha H_loc, alpha =
+///     4 pi a^3 beta; for a saturating law, the field that would induce the moment linearly);
+///   - the magnetic attraction of the pair F = F_i . n_ij [N] (Kernel at the current distance and
+///     moments; the direct pair force, a lower bound of the load on a bond inside a chain, which
+///     is about zeta(3) = 1.2 times larger);
+///   - the contact stiffness that would hold that force at the threshold,
+///     k_needed = F / (threshold (R_i + R_j)) [N/m];
+///   - the time step the contact stability estimate then requires for the pair's reduced mass
+///     m* (and the contact's damping c, parameter): dt = 2 / (sqrt(k_needed/m* + (c/m*)^2) + c/m*)
+///     [s] (the estimate of contact::spring_dashpot_time_step_s with the resolved timing).
+/// As warnings (flags, delivered to SimulationOptions::warnings, one per quantity, naming the
+/// pair), once when the fraction first exceeds the threshold and again each time it grows by a
+/// further `repeat_factor`; or, with `stop_on_runaway`, as a SimulationError carrying all of it
+/// in one message. `last_event()` keeps the latest report.
+///
+/// Parameters: overlap_fraction_threshold in (0, 1] (default 0.1 of R_i + R_j);
+/// stop_on_runaway (default false); check_every_steps >= 1 (default 1); repeat_factor > 1
+/// (default 1.25); contact_damping_N_s_m c >= 0 [N s/m] (default 0).
+
+#include "mrfluid/core/constants.hpp"
+#include "mrfluid/core/domain.hpp"
+#include "mrfluid/core/error.hpp"
+#include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/particles.hpp"
+#include "mrfluid/core/serialization.hpp"
+#include "mrfluid/core/types.hpp"
+#include "mrfluid/magnetic/dipole.hpp"
+#include "mrfluid/magnetic/linear_magnetization.hpp"
+#include "mrfluid/magnetic/volume_averaged_dipole.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <utility>
+
+namespace mrfluid::magnetic {
+
+/// What the detector found at its latest report.
+struct OverlapEvent {
+  std::uint64_t step = 0;
+  double time_s = 0.0;
+  ParticleId id_i = -1, id_j = -1;
+  double overlap_m = 0.0;             ///< delta [m]
+  double overlap_fraction = 0.0;      ///< delta / (R_i + R_j)
+  double local_field_A_m = 0.0;       ///< |H_loc| at the pair [A/m]
+  double magnetic_force_N = 0.0;      ///< attraction of the pair along n_ij [N]
+  double stiffness_needed_N_m = 0.0;  ///< k that holds it at the threshold [N/m]
+  double time_step_needed_s = 0.0;    ///< contact stability limit with that k [s]
+};
+
+struct RunawayOverlapParameters {
+  double overlap_fraction_threshold = 0.1;  ///< (0, 1]: of R_i + R_j
+  bool stop_on_runaway = false;             ///< SimulationError instead of warnings
+  std::uint64_t check_every_steps = 1;      ///< >= 1
+  double repeat_factor = 1.25;              ///< > 1: warn again once the fraction grew by this
+  double contact_damping_N_s_m = 0.0;       ///< c >= 0 [N s/m], for the time-step estimate
+
+  void validate() const {
+    require_in_range("RunawayOverlapParameters::overlap_fraction_threshold",
+                     overlap_fraction_threshold, 1e-12, 1.0);
+    if (check_every_steps < 1) {
+      throw InvalidArgument("RunawayOverlapParameters::check_every_steps", "0",
+                            "an integer >= 1");
+    }
+    require_in_range("RunawayOverlapParameters::repeat_factor", repeat_factor, 1.0 + 1e-12,
+                     1e300);
+    require_in_range("RunawayOverlapParameters::contact_damping_N_s_m", contact_damping_N_s_m,
+                     0.0, 1e300);
+  }
+};
+
+template <DipoleKernel Kernel = VolumeAveragedDipole>
+class RunawayOverlapDetector {
+ public:
+  using Parameters = RunawayOverlapParameters;
+
+  RunawayOverlapDetector() : RunawayOverlapDetector(Parameters{}) {}
+  explicit RunawayOverlapDetector(const Parameters& parameters, Kernel kernel = Kernel{})
+      : parameters_(parameters), kernel_(std::move(kernel)) {
+    parameters_.validate();
+  }
+  [[nodiscard]] const Parameters& parameters() const noexcept { return parameters_; }
+
+  /// A field policy that adds nothing (so that it can sit in a force set); the check runs in
+  /// end_step, after the step, on the end-of-step positions and the moments of that evaluation.
+  void compute_field(const Particles& /*particles*/, const Domain& /*domain*/,
+                     const StepContext& /*ctx*/, FieldOutput& /*out*/) const noexcept {}
+
+  void end_step(const Particles& particles, const StepContext& ctx) {
+    if (ctx.step % parameters_.check_every_steps != 0 || ctx.domain == nullptr) return;
+    const Domain& domain = *ctx.domain;
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    const Index n = particles.size();
+    double worst = 0.0;
+    Index wi = 0, wj = 0;
+    for (Index i = 0; i < n; ++i) {
+      for (Index j = i + 1; j < n; ++j) {
+        const double contact = a[i] + a[j];
+        const Vec3 d = domain.minimum_image(x[j] - x[i]);
+        const double r_sq = d.squaredNorm();
+        if (r_sq >= contact * contact) continue;
+        const double fraction = 1.0 - std::sqrt(r_sq) / contact;
+        if (fraction > worst) {
+          worst = fraction;
+          wi = i;
+          wj = j;
+        }
+      }
+    }
+    largest_fraction_ = worst;
+    const double threshold = parameters_.overlap_fraction_threshold;
+    if (worst <= threshold) {
+      reported_fraction_ = 0.0;  // re-arm
+      return;
+    }
+    if (reported_fraction_ > 0.0 && worst < parameters_.repeat_factor * reported_fraction_) return;
+    reported_fraction_ = worst;
+    event_ = describe_pair(particles, domain, wi, wj, ctx);
+    if (parameters_.stop_on_runaway) throw SimulationError(ctx.step, message(event_));
+    ctx.flag("runaway overlap: largest overlap / (R_i + R_j) above the detector's threshold",
+             event_.id_i, event_.id_j, event_.overlap_fraction);
+    ctx.flag("runaway overlap: local field |H_loc| at the pair [A/m]", event_.id_i, event_.id_j,
+             event_.local_field_A_m);
+    ctx.flag("runaway overlap: magnetic attraction of the pair [N]", event_.id_i, event_.id_j,
+             event_.magnetic_force_N);
+    ctx.flag("runaway overlap: contact stiffness that would hold it at the threshold [N/m]",
+             event_.id_i, event_.id_j, event_.stiffness_needed_N_m);
+    ctx.flag("runaway overlap: time step the contact stability estimate requires with that "
+             "stiffness [s]",
+             event_.id_i, event_.id_j, event_.time_step_needed_s);
+  }
+
+  /// The latest report (all zero before the first).
+  [[nodiscard]] const OverlapEvent& last_event() const noexcept { return event_; }
+  /// The largest overlap / (R_i + R_j) at the latest check.
+  [[nodiscard]] double largest_overlap_fraction() const noexcept { return largest_fraction_; }
+
+  /// One sentence with everything the report holds.
+  [[nodiscard]] std::string message(const OverlapEvent& e) const {
+    std::ostringstream s;
+    s.precision(4);
+    s << "runaway overlap: particles " << e.id_i << " and " << e.id_j << " overlap by "
+      << e.overlap_m << " m = " << e.overlap_fraction << " of R_i + R_j (threshold "
+      << parameters_.overlap_fraction_threshold << ") at t = " << e.time_s
+      << " s; local field |H| = " << e.local_field_A_m << " A/m, magnetic attraction "
+      << e.magnetic_force_N << " N; a contact stiffness of " << e.stiffness_needed_N_m
+      << " N/m would hold it at the threshold, and needs a time step <= " << e.time_step_needed_s
+      << " s";
+    return s.str();
+  }
+
+  void save(OutArchive& out) const {
+    out.write(reported_fraction_);
+    out.write(largest_fraction_);
+  }
+  void load(InArchive& in) {
+    in.read(reported_fraction_);
+    in.read(largest_fraction_);
+  }
+
+ private:
+  [[nodiscard]] OverlapEvent describe_pair(const Particles& particles, const Domain& domain,
+                                           Index i, Index j, const StepContext& ctx) const {
+    const auto a = particles.radius();
+    const auto m = particles.magnetic_moment();
+    const auto mu_r = particles.relative_permeability();
+    const auto mass = particles.mass();
+    const Vec3 d = domain.minimum_image(particles.position()[j] - particles.position()[i]);
+    const double r = d.norm();
+    OverlapEvent e;
+    e.step = ctx.step;
+    e.time_s = ctx.time_s;
+    e.id_i = particles.id()[i];
+    e.id_j = particles.id()[j];
+    e.overlap_m = a[i] + a[j] - r;
+    e.overlap_fraction = e.overlap_m / (a[i] + a[j]);
+    const double alpha_i = sphere_polarizability_m3(a[i], mu_r[i]);
+    const double alpha_j = sphere_polarizability_m3(a[j], mu_r[j]);
+    e.local_field_A_m = 0.5 * ((alpha_i > 0.0 ? m[i].norm() / alpha_i : 0.0) +
+                               (alpha_j > 0.0 ? m[j].norm() / alpha_j : 0.0));
+    if (r > 0.0) {
+      const Vec3 unit = d / r;
+      e.magnetic_force_N = kernel_.coupling(r, a[i], a[j]).force_on_i(unit, r, m[i], m[j]).dot(unit);
+    }
+    e.stiffness_needed_N_m = std::max(e.magnetic_force_N, 0.0) /
+                             (parameters_.overlap_fraction_threshold * (a[i] + a[j]));
+    const double reduced = mass[i] * mass[j] / (mass[i] + mass[j]);
+    const double damping_rate = parameters_.contact_damping_N_s_m / reduced;
+    const double rate = std::sqrt(e.stiffness_needed_N_m / reduced + damping_rate * damping_rate) +
+                        damping_rate;
+    e.time_step_needed_s = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
+    return e;
+  }
+
+  Parameters parameters_;
+  [[no_unique_address]] Kernel kernel_{};
+  OverlapEvent event_;
+  double reported_fraction_ = 0.0;
+  double largest_fraction_ = 0.0;
+};
+
+}  // namespace mrfluid::magnetic
