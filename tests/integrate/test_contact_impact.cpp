@@ -3,6 +3,7 @@
 // order) and oblique sphere-wall impacts across the sliding/sticking transition (rigid-body
 // impulse theory in gross sliding, the tangential oscillator in sticking).
 #include <doctest/doctest.h>
+#include "approx.hpp"
 
 #include "test_contact_support.hpp"
 
@@ -11,6 +12,7 @@
 #include <string>
 
 using namespace contact_test;
+using mrfluid::test::relative;
 
 namespace {
 
@@ -143,7 +145,7 @@ TEST_CASE("oblique sphere-wall impacts: gross sliding follows the rigid-body imp
       // The spin is the tangential impulse's moment: I omega = l J_t (l = R, or R - delta/2).
       const double spin_from_impulse = 2.5 * (ratio * v_n - end.v[0]);  // R omega, lever R
       if (lever == contact::LeverArm::radius) {
-        CHECK(radius * end.w[1] == doctest::Approx(spin_from_impulse).epsilon(1e-9));
+        CHECK(radius * end.w[1] == relative(spin_from_impulse, 1e-9));
       } else {
         CHECK(radius * end.w[1] <= spin_from_impulse * (1 + 1e-9));
         CHECK(radius * end.w[1] >= spin_from_impulse * (1 - max_overlap / radius));

@@ -1,6 +1,7 @@
 // The Simulation and its hooks, against closed forms: exact linear drag, added mass, Verlet order,
 // the time-step check, flags turned into errors, observers, end-of-step hooks and checkpoints.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 
@@ -9,6 +10,7 @@
 #include <vector>
 
 using namespace mrfluid;
+using mrfluid::test::relative;
 
 namespace {
 
@@ -102,7 +104,7 @@ TEST_CASE("linear drag is integrated exactly: v(t) = (F / gamma)(1 - exp(-t / ta
     for (int n = 0; n < 20; ++n) {
       sim.step();
       const double exact = force / gamma * (1.0 - std::exp(-sim.time_s() / tau));
-      REQUIRE(sim.particles().velocity()[0][0] == doctest::Approx(exact).epsilon(1e-12));
+      REQUIRE(sim.particles().velocity()[0][0] == relative(exact, 1e-12));
     }
   }
 }
@@ -116,7 +118,7 @@ TEST_CASE("added mass enters the inertia of the exact drag update: tau = (m + m_
   const double tau = (mass + added) / gamma;
   sim.run(30);
   CHECK(sim.particles().velocity()[0][0] ==
-        doctest::Approx(force / gamma * (1.0 - std::exp(-sim.time_s() / tau))).epsilon(1e-12));
+        relative(force / gamma * (1.0 - std::exp(-sim.time_s() / tau)), 1e-12));
 }
 
 TEST_CASE("rotational drag relaxes the spin exactly towards T / gamma_rot") {
@@ -128,7 +130,7 @@ TEST_CASE("rotational drag relaxes the spin exactly towards T / gamma_rot") {
   const double tau = sim.particles().inertia()[0] / gamma_rot;
   sim.run(50);
   CHECK(sim.particles().angular_velocity()[0][2] ==
-        doctest::Approx(torque / gamma_rot * (1.0 - std::exp(-sim.time_s() / tau))).epsilon(1e-12));
+        relative(torque / gamma_rot * (1.0 - std::exp(-sim.time_s() / tau)), 1e-12));
 }
 
 TEST_CASE("velocity Verlet is second order on a harmonic oscillator and conserves its energy") {
