@@ -3,6 +3,7 @@
 #include "analysis_test_support.hpp"
 
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/analysis/chains.hpp>
 #include <mrfluid/analysis/clusters.hpp>
 
@@ -17,6 +18,7 @@
 using namespace analysis_test;
 using mrfluid::Index;
 using mrfluid::Vec3;
+using mrfluid::test::relative;
 namespace an = mrfluid::analysis;
 
 namespace {
@@ -82,7 +84,7 @@ TEST_CASE("a chain wrapping across the periodic x boundary is one cluster (and n
   CHECK(periodic.n_clusters() == 1);
   CHECK(periodic.cluster_sizes[0] == 4);
   const auto bonds = an::contact_bonds_all_pairs(p, paper_box());
-  for (const auto& b : bonds) CHECK(b.separation_m.norm() == doctest::Approx(diameter_m).epsilon(1e-12));
+  for (const auto& b : bonds) CHECK(b.separation_m.norm() == relative(diameter_m, 1e-12));
   const auto closed = an::find_clusters(p, an::contact_bonds_all_pairs(p, closed_box()));
   CHECK(closed.n_clusters() == 2);  // the two halves, no longer joined across the face
 }
@@ -101,8 +103,8 @@ TEST_CASE("the 8% threshold: just below is a contact, just above is not; overlap
   CHECK(an::contact_bonds_all_pairs(pair_at_gap(-0.001), domain, 0.0).size() == 1);
   const auto b = an::contact_bonds_all_pairs(pair_at_gap(0.05), domain);
   REQUIRE(b.size() == 1);
-  CHECK(b[0].surface_gap_m == doctest::Approx(0.05 * diameter_m).epsilon(1e-9));
-  CHECK(b[0].mean_diameter_m == doctest::Approx(diameter_m).epsilon(1e-15));
+  CHECK(b[0].surface_gap_m == relative(0.05 * diameter_m, 1e-9));
+  CHECK(b[0].mean_diameter_m == relative(diameter_m, 1e-15));
   CHECK_THROWS_WITH_AS((void)an::contact_bonds_all_pairs(pair_at_gap(0.0), domain, -0.1),
                        doctest::Contains("gap_fraction = -0.1"), mrfluid::InvalidArgument);
 }
@@ -117,7 +119,7 @@ TEST_CASE("unequal spheres: the threshold is 8% of the mean diameter R_i + R_j")
   };
   CHECK(an::contact_bonds_all_pairs(pair(1.1e-6), paper_box()).size() == 1);
   CHECK(an::contact_bonds_all_pairs(pair(1.3e-6), paper_box()).empty());
-  CHECK(an::required_neighbour_gap_m(pair(0.0)) == doctest::Approx(0.08 * 2 * r2).epsilon(1e-15));
+  CHECK(an::required_neighbour_gap_m(pair(0.0)) == relative(0.08 * 2 * r2, 1e-15));
 }
 
 TEST_CASE("cluster ids follow the smallest particle id, whatever the storage order") {

@@ -4,6 +4,7 @@
 #include "analysis_test_support.hpp"
 
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/analysis/energy_ledger.hpp>
 #include <mrfluid/analysis/measures.hpp>
 #include <mrfluid/analysis/snapshot_analysis.hpp>
@@ -20,6 +21,7 @@ using namespace analysis_test;
 using mrfluid::Index;
 using mrfluid::Mat3;
 using mrfluid::Vec3;
+using mrfluid::test::relative;
 namespace an = mrfluid::analysis;
 
 namespace {
@@ -57,10 +59,10 @@ TEST_CASE("pair virial of a tilted tension bond: sigma_xz = sigma_zx = F d sin c
   std::vector<mrfluid::PairRecord> records{{0, 1, 0, 1, force * n}};
   const Mat3 s = an::pair_virial_stress_Pa(p, paper_box(), records, volume_m3);
   const double expected = force * diameter_m * std::sin(theta) * std::cos(theta) / volume_m3;
-  CHECK(s(0, 2) == doctest::Approx(expected).epsilon(1e-12));
-  CHECK(s(2, 0) == doctest::Approx(expected).epsilon(1e-12));
-  CHECK(s(0, 0) == doctest::Approx(force * diameter_m * std::sin(theta) * std::sin(theta) / volume_m3).epsilon(1e-12));
-  CHECK(s(2, 2) == doctest::Approx(force * diameter_m * std::cos(theta) * std::cos(theta) / volume_m3).epsilon(1e-12));
+  CHECK(s(0, 2) == relative(expected, 1e-12));
+  CHECK(s(2, 0) == relative(expected, 1e-12));
+  CHECK(s(0, 0) == relative(force * diameter_m * std::sin(theta) * std::sin(theta) / volume_m3, 1e-12));
+  CHECK(s(2, 2) == relative(force * diameter_m * std::cos(theta) * std::cos(theta) / volume_m3, 1e-12));
   CHECK(std::abs(s(1, 1)) < 1e-12);
 }
 
@@ -114,11 +116,11 @@ TEST_CASE("kinetic stress: -(1/V) sum m v'v' relative to the local fluid velocit
 
 TEST_CASE("fluid stress of simple shear: xz = zx = mu gamma_dot; wall shear stress = F_x / A") {
   const Mat3 s = an::simple_shear_fluid_stress_Pa(0.01, 1000.0);  // the paper's oil at 0.1 m/s over 0.1 mm
-  CHECK(s(0, 2) == doctest::Approx(10.0).epsilon(1e-15));
-  CHECK(s(2, 0) == doctest::Approx(10.0).epsilon(1e-15));
+  CHECK(s(0, 2) == relative(10.0, 1e-15));
+  CHECK(s(2, 0) == relative(10.0, 1e-15));
   CHECK((s - s(0, 2) * (Mat3() << 0, 0, 1, 0, 0, 0, 1, 0, 0).finished()).norm() == 0.0);
-  CHECK(an::wall_area_m2(paper_box()) == doctest::Approx(1e-8).epsilon(1e-15));
-  CHECK(an::wall_shear_stress_Pa(-1e-6, 1e-8) == doctest::Approx(-100.0).epsilon(1e-15));
+  CHECK(an::wall_area_m2(paper_box()) == relative(1e-8, 1e-15));
+  CHECK(an::wall_shear_stress_Pa(-1e-6, 1e-8) == relative(-100.0, 1e-15));
   CHECK_THROWS_WITH_AS((void)an::wall_shear_stress_Pa(1e-6, 0.0), doctest::Contains("wall_area_m2 = 0"),
                        mrfluid::InvalidArgument);
   an::StressBreakdown b;
@@ -161,7 +163,7 @@ TEST_CASE("tilted infinite dipole chain: sigma_xz is the energy derivative, sigm
     const double c = std::cos(theta), sn = std::sin(theta);
     const double physics_md = 9.0 / 8.0 * mrfluid::constants::zeta3 * phi * mu0 * beta * beta * H0 * H0 *
                               sn * std::pow(c, 4) * (5 * c * c - 3);
-    CHECK(s(2, 0) == doctest::Approx(physics_md).epsilon(1e-6));  // K = 4000: tail ~ 1/(2 K^2)
+    CHECK(s(2, 0) == relative(physics_md, 1e-6));  // K = 4000: tail ~ 1/(2 K^2)
     // Independent: (1/V) dU/dgamma under the affine shear x -> x + gamma z, by central differences.
     auto energy = [&](double gamma) {
       double u = 0.0;
@@ -174,9 +176,9 @@ TEST_CASE("tilted infinite dipole chain: sigma_xz is the energy derivative, sigm
     };
     const double h = 1e-6;
     const double dU_dgamma = (energy(h) - energy(-h)) / (2 * h) / volume;
-    CHECK(s(0, 2) == doctest::Approx(dU_dgamma).epsilon(1e-6));
+    CHECK(s(0, 2) == relative(dU_dgamma, 1e-6));
     // ... which is the (5 cos^2 - 1) form, not PHYSICS.md's.
-    CHECK(s(0, 2) == doctest::Approx(physics_md * (5 * c * c - 1) / (5 * c * c - 3)).epsilon(1e-6));
+    CHECK(s(0, 2) == relative(physics_md * (5 * c * c - 1) / (5 * c * c - 3), 1e-6));
   }
 }
 
@@ -186,12 +188,12 @@ TEST_CASE("mean speed and largest relative overlap, from pairs and from bonds") 
   add_sphere(p, Vec3(box_m - 8e-6, 5e-5, 5e-5), radius_m, Vec3(0, 0, -1e-3));  // 9 um across the face: 10% overlap
   add_sphere(p, Vec3(5e-5, 5e-5, 5e-5));
   add_sphere(p, Vec3(5e-5, 5e-5, 5e-5 + 0.97 * diameter_m));                  // 3% overlap
-  CHECK(an::mean_speed_m_s(p) == doctest::Approx(6e-3 / 4).epsilon(1e-14));
+  CHECK(an::mean_speed_m_s(p) == relative(6e-3 / 4, 1e-14));
   CHECK(an::mean_speed_m_s(mrfluid::Particles{}) == 0.0);
   const auto records = every_pair(p);
-  CHECK(an::max_overlap_rel(p, paper_box(), records) == doctest::Approx(0.1).epsilon(1e-9));
-  CHECK(an::max_overlap_rel(an::contact_bonds_all_pairs(p, paper_box())) == doctest::Approx(0.1).epsilon(1e-9));
-  CHECK(an::max_overlap_rel(p, closed_box(), records) == doctest::Approx(0.03).epsilon(1e-9));
+  CHECK(an::max_overlap_rel(p, paper_box(), records) == relative(0.1, 1e-9));
+  CHECK(an::max_overlap_rel(an::contact_bonds_all_pairs(p, paper_box())) == relative(0.1, 1e-9));
+  CHECK(an::max_overlap_rel(p, closed_box(), records) == relative(0.03, 1e-9));
   const auto apart = spheres({Vec3(2e-5, 2e-5, 2e-5), Vec3(6e-5, 6e-5, 6e-5)});
   CHECK(an::max_overlap_rel(apart, paper_box(), every_pair(apart)) == 0.0);
 }
@@ -215,7 +217,7 @@ TEST_CASE("energy ledger view: columns, values and the closure error") {
   CHECK(v[8] == 2.0);
   CHECK(an::energy_closure_error_rel(initial, now) == 0.0);
   now.dissipated_J = 0.6;  // 0.1 J appeared from nowhere; scale max(2, 2.1)
-  CHECK(an::energy_closure_error_rel(initial, now) == doctest::Approx(0.1 / 2.1).epsilon(1e-12));
+  CHECK(an::energy_closure_error_rel(initial, now) == relative(0.1 / 2.1, 1e-12));
   CHECK(an::energy_closure_error_rel(mrfluid::EnergyLedger{}, mrfluid::EnergyLedger{}) == 0.0);
 }
 
@@ -252,7 +254,7 @@ TEST_CASE("inside a Simulation: snapshot pairs with the 8% extra range give the 
   CHECK(from_pairs.clusters.cluster_of_particle == reference.clusters.cluster_of_particle);
   CHECK(from_pairs.clusters.n_clusters() > 3);
   CHECK(from_pairs.max_overlap_rel == reference.max_overlap_rel);
-  CHECK(from_pairs.max_overlap_rel == doctest::Approx(an::max_overlap_rel(snap.particles, snap.domain, snap.pairs)).epsilon(1e-15));
+  CHECK(from_pairs.max_overlap_rel == relative(an::max_overlap_rel(snap.particles, snap.domain, snap.pairs), 1e-15));
   // The pair virial of the simulation's recorded forces equals the spring law evaluated here.
   Mat3 hand = Mat3::Zero();
   const auto x = snap.particles.position();
