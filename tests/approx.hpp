@@ -37,9 +37,13 @@ struct Within {
   double absolute_tolerance;
 };
 
-inline Within within(double expected, double absolute_tolerance) { return {expected, absolute_tolerance}; }
+inline Within within(double expected, double absolute_tolerance) {
+  return {expected, absolute_tolerance};
+}
 
-inline bool operator==(double actual, const Within& w) { return std::abs(actual - w.expected) <= w.absolute_tolerance; }
+inline bool operator==(double actual, const Within& w) {
+  return std::abs(actual - w.expected) <= w.absolute_tolerance;
+}
 inline bool operator==(const Within& w, double actual) { return actual == w; }
 inline bool operator!=(double actual, const Within& w) { return !(actual == w); }
 inline bool operator!=(const Within& w, double actual) { return !(actual == w); }

@@ -2,12 +2,15 @@
 // Shared by the fluid tests: the paper's materials (Table 1), a constant force and a one-particle
 // scene. Expected values are computed in the tests from the formulas of PHYSICS.md, never by the
 // code under test.
+#include "approx.hpp"
+
 #include <doctest/doctest.h>
 #include <mrfluid/core/particles.hpp>
 #include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace fluid_test {
 
@@ -48,9 +51,13 @@ inline const Domain open_box{Vec3::Constant(-1e3), Vec3::Constant(1e3), {true, t
 template <class... P>
 using Sim = Simulation<VelocityVerlet, neighbour::AllPairs, Forces<P...>>;
 
-/// A purely relative doctest::Approx: doctest's own adds epsilon * 1.0 (its default scale) to the
-/// tolerance, which would make every check on a small SI quantity pass.
-inline doctest::Approx rel(double value) { return doctest::Approx(value).scale(0.0); }
+/// A purely relative doctest::Approx (tests/approx.hpp): doctest's own adds epsilon * 1.0 (its
+/// default scale) to the tolerance, which would make every check on a small SI quantity pass.
+/// Set the tolerance with .epsilon(); the default is doctest's, 100 float epsilons.
+inline doctest::Approx rel(double value) {
+  constexpr double doctest_default = 100.0 * std::numeric_limits<float>::epsilon();
+  return mrfluid::test::relative(value, doctest_default);
+}
 
 inline double relative_error(double value, double reference) {
   return std::abs(value - reference) / std::abs(reference);
