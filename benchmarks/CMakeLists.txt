@@ -11,3 +11,12 @@ foreach(source ${benchmark_sources})
   get_filename_component(name ${source} NAME_WE)
   mrfluid_add_benchmark(${name} ${source})
 endforeach()
+
+# Speed-against-error reports: plain programs (report_*.cpp) that print a table.
+file(GLOB report_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report_*.cpp)
+foreach(source ${report_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE mrfluid::mrfluid mrfluid_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+endforeach()

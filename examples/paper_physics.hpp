@@ -8,7 +8,9 @@
 // added mass (Eqs. 6-8; the history term left out, as in the paper) and Stokes rotational drag,
 // mutual induced dipoles in the field of the two cuboid magnets (Eqs. 9-11) with the overlap-
 // regularised interaction and the scene's long-range treatment (PaperDipoleSum), solved every
-// Config::magnetic_interval steps with the forces held in between.
+// Config::magnetic_interval steps with the forces held in between, and the runaway-overlap
+// detector, which names the pair and the stiffness that would hold it when Table 1's soft spring
+// gives way.
 #include <mrfluid/analysis/clusters.hpp>
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/contact/plane_walls.hpp>
@@ -21,6 +23,7 @@
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/slab_ewald_sum.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
+#include <mrfluid/magnetic/runaway_overlap.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
 
@@ -54,7 +57,8 @@ struct Config {
   std::uint64_t magnetic_interval = 10;  ///< steps between mutual-dipole solves (forces held between)
   double contact_stiffness_N_m = 3.0;  ///< k_n = k_s (Table 1: 3.0)
   double time_step_s = 1e-7;           ///< Table 1
-  double max_overlap_warning = 0.05;   ///< runaway detector threshold, overlap / diameter
+  double max_overlap_warning = 0.1;    ///< runaway detector threshold, overlap / diameter
+  bool stop_on_runaway = false;        ///< the detector stops the run instead of warning
   double wall_speed_m_s = 0.1;         ///< shear scene: upper wall speed along +x (§3.3)
   // Fixed by the paper (§3.1, Table 1):
   static constexpr int particles = 362;
@@ -86,7 +90,8 @@ inline Vec3 upper_wall_velocity_of(Scene scene, const Config& c) {
 using Magnetics = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, PaperDipoleSum>;
 template <class Flow>
 using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<Flow>,
-                       fluid::AddedMass<Flow>, fluid::RotationalDrag<Flow>, Slow<Magnetics>>;
+                       fluid::AddedMass<Flow>, fluid::RotationalDrag<Flow>, Slow<Magnetics>,
+                       magnetic::RunawayOverlapDetector<>>;
 template <class Flow>
 using PaperSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, Physics<Flow>>;
 
@@ -108,7 +113,11 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                         fluid::RotationalDrag<Flow>{oil, flow},
                         Slow<Magnetics>{Magnetics{magnetic::paper_magnets(c.polarization_T),
                                                   magnetic::LinearMagnetization{},
-                                                  magnetic::MutualSolverParameters{}, paper_dipole_sum(box)}}};
+                                                  magnetic::MutualSolverParameters{}, paper_dipole_sum(box)}},
+                        magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = c.max_overlap_warning,
+                                                            .stop_on_runaway = c.stop_on_runaway,
+                                                            .check_every_steps = 10,
+                                                            .contact_damping_N_s_m = Config::damping_N_s_m}}};
 
   Particles particles = paper_particles(box, c.seed);
   SimulationOptions options{.time_step_s = c.time_step_s,

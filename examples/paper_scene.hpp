@@ -72,8 +72,10 @@ inline int parse(int argc, char** argv, Scene scene, Config& c) {
   app.add_option("--time-step", c.time_step_s, "dt [s] (Table 1: 1e-7)")
       ->check(positive)->capture_default_str();
   app.add_option("--overlap-warning", c.max_overlap_warning,
-                 "runaway-overlap warning threshold, overlap / diameter")
+                 "runaway-overlap warning threshold, overlap / diameter (0.1: 10%)")
       ->check(number_in(0.0, 1.0, true))->capture_default_str();
+  app.add_flag("--stop-on-runaway", c.stop_on_runaway,
+               "stop with an error (instead of warnings) when the overlap exceeds --overlap-warning");
   if (scene == Scene::shear_flow) {
     app.add_option("--wall-speed", c.wall_speed_m_s, "upper wall speed along +x [m/s] (§3.3: 0.1)")
         ->check(number_in(-100.0, 100.0))->capture_default_str();
@@ -198,6 +200,17 @@ int run(Scene scene, const Config& c, Flow flow) {
   std::printf("%s: %llu steps in %.1f s (%.1f us/step); largest overlap %.1f%% of a diameter; %llu warnings\n",
               name(scene), static_cast<unsigned long long>(steps), wall, 1e6 * wall / static_cast<double>(steps),
               100.0 * worst_overlap, static_cast<unsigned long long>(warnings));
+  // Under a load that does not change much with the overlap, a linear spring's overlap scales as
+  // 1/k: the stiffness that holds the worst overlap at the threshold, and the dt it then needs.
+  const auto& event = sim.forces().template get<6>().last_event();
+  if (event.overlap_fraction > c.max_overlap_warning) {
+    const double k_needed = c.contact_stiffness_N_m * event.overlap_fraction / c.max_overlap_warning;
+    std::printf("runaway overlap: %.1f%% of a diameter (particles %lld, %lld at t = %.3g s, local field %.3g A/m); "
+                "to hold overlaps at %.0f%% use --contact-stiffness %.3g (N/m) --time-step %.3g (s)\n",
+                100.0 * event.overlap_fraction, static_cast<long long>(event.id_i), static_cast<long long>(event.id_j),
+                event.time_s, event.local_field_A_m, 100.0 * c.max_overlap_warning, k_needed,
+                sim.allowed_time_step_s() * std::sqrt(c.contact_stiffness_N_m / k_needed));
+  }
   std::printf("results: %s/timeseries.csv, %s/snapshots/ (XYZ for OVITO, %s/frames.pvd for ParaView), %s/manifest.json\n",
               out.c_str(), out.c_str(), out.c_str(), out.c_str());
   std::printf("pictures: /usr/bin/python3 examples/plot_paper.py %s\n", out.c_str());
