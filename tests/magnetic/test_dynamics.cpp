@@ -3,6 +3,7 @@
 // without against the overdamped closed form of PHYSICS.md), composition with a contact spring,
 // and a failed solve stopping the run.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/integrate/forces.hpp>
 #include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/integrate/velocity_verlet.hpp>
@@ -18,6 +19,7 @@
 
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
+using mrfluid::test::relative;
 
 namespace {
 constexpr double kPi = constants::pi;
@@ -165,7 +167,7 @@ TEST_CASE("two spheres head to tail under drag and inertia meet when an independ
   }
   MESSAGE("contact: simulation " << t_sim << " s, ODE " << t << " s, relative difference "
                                  << (t_sim - t) / t);
-  CHECK(t_sim == doctest::Approx(t).epsilon(1e-6));
+  CHECK(t_sim == relative(t, 1e-6));
   // The overdamped limit of the same model would be noticeably different: inertia matters here.
   CHECK(mass / gamma > 0.03 * t);
   // Momentum: the two spheres move symmetrically.
@@ -191,7 +193,7 @@ TEST_CASE(
   MESSAGE("contact: simulation " << t_sim << " s, closed form " << closed_form
                                  << " s, relative difference "
                                  << (t_sim - closed_form) / closed_form);
-  CHECK(t_sim == doctest::Approx(closed_form).epsilon(1e-4));  // first order in dt: 2.5e-5
+  CHECK(t_sim == relative(closed_form, 1e-4));  // first order in dt: 2.5e-5
 }
 
 TEST_CASE(
@@ -214,13 +216,13 @@ TEST_CASE(
   }
   const double overlap_ref = 2 * kA - 0.5 * (lo + hi);
   MESSAGE("settled overlap " << 2 * kA - r << " m, balance " << overlap_ref << " m");
-  CHECK(2 * kA - r == doctest::Approx(overlap_ref).epsilon(1e-6));
+  CHECK(2 * kA - r == relative(overlap_ref, 1e-6));
   CHECK(sim.particles().velocity()[0].norm() < 1e-9);
   // The magnetic energy is in the ledger: U = -(mu0/2) sum m . H0, plus the spring's.
   const double m = sim.particles().magnetic_moment()[0].z();
   CHECK(
       sim.energy().stored_J ==
-      doctest::Approx(-kMu0 * m * h0 + 0.5 * stiffness * overlap_ref * overlap_ref).epsilon(1e-6));
+      relative(-kMu0 * m * h0 + 0.5 * stiffness * overlap_ref * overlap_ref, 1e-6));
 }
 
 TEST_CASE("a mutual solve that does not converge stops the simulation with an error saying so") {

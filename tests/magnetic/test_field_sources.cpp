@@ -3,6 +3,7 @@
 // analytic gradient against finite differences, the on-axis closed form, robustness on faces,
 // edges, corners and edge extensions; uniform fields and sums.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/field_source.hpp>
 
@@ -13,6 +14,7 @@
 
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
+using mrfluid::test::relative;
 
 namespace {
 
@@ -151,13 +153,13 @@ TEST_CASE("on-axis field of one magnet matches the closed form; J/3 at the face 
                        (std::atan(h * h / (s * std::sqrt(2 * h * h + s * s))) -
                         std::atan(h * h / (u * std::sqrt(2 * h * h + u * u))));
     const Vec3 b = magnet.B(Vec3(0, 0, kHalf.z() + s));
-    CHECK(b.z() == doctest::Approx(ref).epsilon(1e-12));
+    CHECK(b.z() == relative(ref, 1e-12));
     CHECK(std::abs(b.x()) < 1e-14 * J);
   }
-  CHECK(magnet.B(Vec3(0, 0, kHalf.z())).z() == doctest::Approx(J / 3.0).epsilon(1e-13));
+  CHECK(magnet.B(Vec3(0, 0, kHalf.z())).z() == relative(J / 3.0, 1e-13));
   // The paper's cell centre, 50 um from both magnets: 9.34e4 A/m at 0.3 T (issue 5).
   const auto pair = paper_magnets(0.3);
-  CHECK(pair.H(Vec3(5e-5, 5e-5, 5e-5)).z() == doctest::Approx(9.34e4).epsilon(2e-3));
+  CHECK(pair.H(Vec3(5e-5, 5e-5, 5e-5)).z() == relative(9.34e4, 2e-3));
 }
 
 TEST_CASE("div B = 0 and curl H = 0 by finite differences, inside and outside") {
@@ -224,24 +226,24 @@ TEST_CASE("across a charged face B_n is continuous and H_n jumps by M") {
   for (const Vec3& on : {Vec3(0, 0, kHalf.z()), Vec3(3e-5, -7e-5, -kHalf.z())}) {
     const Vec3 out = on + std::copysign(1e-13, on.z()) * Vec3::UnitZ();
     const Vec3 in = on - std::copysign(1e-13, on.z()) * Vec3::UnitZ();
-    CHECK(magnet.B(on).z() == doctest::Approx(magnet.B(out).z()).epsilon(1e-7));
-    CHECK(magnet.B(in).z() == doctest::Approx(magnet.B(out).z()).epsilon(1e-7));
+    CHECK(magnet.B(on).z() == relative(magnet.B(out).z(), 1e-7));
+    CHECK(magnet.B(in).z() == relative(magnet.B(out).z(), 1e-7));
     CHECK(magnet.H(out).z() - magnet.H(in).z() ==
-          doctest::Approx(J / constants::mu0).epsilon(1e-7));
+          relative(J / constants::mu0, 1e-7));
   }
 }
 
 TEST_CASE("the paper's magnets: fields of opposite sign in x at the two cell faces near a wall") {
   const auto magnets = paper_magnets(0.3);
   REQUIRE(magnets.size() == 2);
-  CHECK(magnets[0].centre_m().z() == doctest::Approx(-5e-5));
-  CHECK(magnets[1].centre_m().z() == doctest::Approx(1.5e-4));
+  CHECK(magnets[0].centre_m().z() == relative(-5e-5, 1e-12));
+  CHECK(magnets[1].centre_m().z() == relative(1.5e-4, 1e-12));
   // Issue 5: B_x about -0.016 and +0.016 T at x = 0 and 0.1 mm, 5 um above the lower wall.
   const Vec3 b0 = magnets.B(Vec3(0, 5e-5, 5e-6));
   const Vec3 b1 = magnets.B(Vec3(1e-4, 5e-5, 5e-6));
-  CHECK(b0.x() == doctest::Approx(-0.016).epsilon(0.05));
-  CHECK(b1.x() == doctest::Approx(0.016).epsilon(0.05));
-  CHECK(b0.x() == doctest::Approx(-b1.x()).epsilon(1e-12));
+  CHECK(b0.x() == relative(-0.016, 0.05));
+  CHECK(b1.x() == relative(0.016, 0.05));
+  CHECK(b0.x() == relative(-b1.x(), 1e-12));
   // Superposition: the list is the sum of its members.
   const Vec3 x(2e-5, 7e-5, 3e-5);
   CHECK((magnets.H(x) - magnets[0].H(x) - magnets[1].H(x)).norm() <= 1e-12 * magnets.H(x).norm());
@@ -257,11 +259,11 @@ TEST_CASE("uniform field and sums of sources superpose fields, gradients and B")
   CHECK((sum.B(x) - constants::mu0 * uniform.H(x) - magnet.B(x)).norm() <= 1e-12 * sum.B(x).norm());
   const Vec3 inside_point(0, 0, 0);
   CHECK(sum.B(inside_point).z() ==
-        doctest::Approx(constants::mu0 * (2e4 + magnet.H(inside_point).z()) + 0.3).epsilon(1e-12));
+        relative(constants::mu0 * (2e4 + magnet.H(inside_point).z()) + 0.3, 1e-12));
   const FieldAndGradient fg = field_and_gradient(sum, x);
   CHECK((fg.H_A_m - sum.H(x)).norm() <= 1e-12 * fg.H_A_m.norm());
   CHECK(UniformField::from_flux_density(Vec3(0, 0, 0.1)).H(x).z() ==
-        doctest::Approx(0.1 / constants::mu0));
+        relative(0.1 / constants::mu0, 1e-12));
 }
 
 TEST_CASE("bad magnets and fields are refused, naming the parameter") {

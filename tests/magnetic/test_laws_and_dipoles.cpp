@@ -2,6 +2,7 @@
 // point-dipole arithmetic, against closed forms, independent formulas written here, and
 // finite differences.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/magnetic/dipole.hpp>
 #include <mrfluid/magnetic/linear_magnetization.hpp>
 #include <mrfluid/magnetic/saturating_magnetization.hpp>
@@ -11,6 +12,7 @@
 
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
+using mrfluid::test::relative;
 
 namespace {
 constexpr double kPi = constants::pi;
@@ -46,7 +48,7 @@ TEST_CASE("an isolated linear sphere has m = 4 pi a^3 beta H0, to round-off") {
     const Vec3 expected = 4.0 * kPi * std::pow(kRadius, 3) * beta * h0;
     CHECK((m - expected).norm() <= 1e-15 * expected.norm());
     CHECK(law.polarizability_m3(kRadius, mu_r) ==
-          doctest::Approx(4.0 * kPi * std::pow(kRadius, 3) * beta));
+          relative(4.0 * kPi * std::pow(kRadius, 3) * beta, 1e-14));
   }
   // The factor-1000 pitfall: chi = mu_r - 1 on the local field, without self-demagnetization.
   const double naive = 4.0 / 3.0 * kPi * std::pow(kRadius, 3) * 2999.0;
@@ -63,7 +65,7 @@ TEST_CASE("linear law: energy is mu0 m^2 / (2 alpha); dW/dm = mu0 H by finite di
     const double dw = (law.magnetization_energy_J(kRadius, 3000.0, m + e) -
                        law.magnetization_energy_J(kRadius, 3000.0, m - e)) /
                       (2 * step);
-    CHECK(dw == doctest::Approx(kMu0 * h[k]).epsilon(1e-8));
+    CHECK(dw == relative(kMu0 * h[k], 1e-8));
   }
 }
 
@@ -71,15 +73,15 @@ TEST_CASE("saturating law: 3 beta H at low field, approaching Ms at high field, 
   const double ms = 1.36e6;
   const FrohlichKennelly law({.saturation_magnetization_A_m = ms});
   const double mu_r = 3000.0, chi0 = mu_r - 1.0, beta = clausius_mossotti_factor(mu_r);
-  CHECK(law.magnetization_A_m(mu_r, 1.0) == doctest::Approx(3.0 * beta).epsilon(1e-5));
-  CHECK(law.magnetization_A_m(mu_r, 10.0) / 10.0 == doctest::Approx(3.0 * beta).epsilon(1e-4));
+  CHECK(law.magnetization_A_m(mu_r, 1.0) == relative(3.0 * beta, 1e-5));
+  CHECK(law.magnetization_A_m(mu_r, 10.0) / 10.0 == relative(3.0 * beta, 1e-4));
   double previous = 0.0;
   for (double h = 1.0; h < 1e11; h *= 1.7) {
     const double m = law.magnetization_A_m(mu_r, h);
     CAPTURE(h);
     CHECK(m < ms);
     CHECK(m > previous);
-    CHECK(m == doctest::Approx(fk_bisection(chi0, ms, h)).epsilon(1e-10));
+    CHECK(m == relative(fk_bisection(chi0, ms, h), 1e-10));
     previous = m;
   }
   CHECK(law.magnetization_A_m(mu_r, 1e9) > 0.998 * ms);
@@ -87,7 +89,7 @@ TEST_CASE("saturating law: 3 beta H at low field, approaching Ms at high field, 
   const Vec3 h(0, 3e5, 4e5);
   const Vec3 m = law.moment(kRadius, mu_r, h);
   CHECK(m.norm() ==
-        doctest::Approx(4.0 / 3.0 * kPi * std::pow(kRadius, 3) * fk_bisection(chi0, ms, 5e5)));
+        relative(4.0 / 3.0 * kPi * std::pow(kRadius, 3) * fk_bisection(chi0, ms, 5e5), 1e-10));
   CHECK(m.normalized().isApprox(h.normalized(), 1e-14));
   CHECK(law.moment(kRadius, 1.0, h).norm() == 0.0);
   CHECK(law.moment(kRadius, mu_r, Vec3::Zero()).norm() == 0.0);
@@ -120,7 +122,7 @@ TEST_CASE("saturating law: dm/dH and dW/dm by finite differences") {
       return law.magnetization_energy_J(kRadius, 3000.0, m + s * dm * dir);
     };
     const double dw = (8.0 * (w(1) - w(-1)) - (w(2) - w(-2))) / (12.0 * dm);
-    CHECK(dw == doctest::Approx(kMu0 * magnitude).epsilon(1e-6));
+    CHECK(dw == relative(kMu0 * magnitude, 1e-6));
     // The square root of the response, applied twice, is the response.
     const Vec3 v = random_unit(rng);
     CHECK((r.sqrt_derivative_times(r.sqrt_derivative_times(v)) - r.derivative_times(v)).norm() <=
@@ -166,7 +168,7 @@ TEST_CASE("pair force: PHYSICS.md formula, antisymmetry, and minus the energy gr
       CHECK(-du == doctest::Approx(f[c]).epsilon(1e-6).scale(f.norm()));
     }
     CHECK(dipole_pair_energy(r_ij, mi, mj) ==
-          doctest::Approx(-kMu0 * mi.dot(dipole_field(r_ij, mj))));
+          relative(-kMu0 * mi.dot(dipole_field(r_ij, mj)), 1e-12));
   }
 }
 
@@ -177,11 +179,11 @@ TEST_CASE("coaxial moments attract and side-by-side moments repel with the close
   // Coaxial: F_i = +3 mu0 m^2 / (2 pi r^4) n_ij (towards j).
   const Vec3 f_coaxial = dipole_pair_force(r * along, moment, moment);
   CHECK(f_coaxial.z() ==
-        doctest::Approx(3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
+        relative(3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4)), 1e-13));
   CHECK(f_coaxial.head<2>().norm() == 0.0);
   // Side by side: F_i = -3 mu0 m^2 / (4 pi r^4) n_ij (away from j).
   const Vec3 f_side = dipole_pair_force(r * Vec3::UnitX(), moment, moment);
   CHECK(f_side.x() ==
-        doctest::Approx(-3.0 * kMu0 * m * m / (4.0 * kPi * std::pow(r, 4))).epsilon(1e-13));
+        relative(-3.0 * kMu0 * m * m / (4.0 * kPi * std::pow(r, 4)), 1e-13));
   CHECK(std::abs(f_side.z()) <= 1e-16 * std::abs(f_side.x()));
 }

@@ -2,6 +2,7 @@
 // in the tests (unequal spheres), the force-energy identity with re-solved moments; fixed
 // induced dipoles; non-magnetic particles.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
@@ -17,6 +18,7 @@
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
 using namespace mrfluid::magnetic::test_support;
+using mrfluid::test::relative;
 
 TEST_CASE(
     "an isolated sphere: m = alpha H0, no force in a uniform field, U = -(mu0/2) alpha H0^2") {
@@ -30,7 +32,7 @@ TEST_CASE(
     CHECK(e.force[0].norm() == 0.0);
     CHECK(e.torque[0].norm() == 0.0);
     CHECK(e.energy_J ==
-          doctest::Approx(-0.5 * kMu0 * alpha(kA, 3000.0) * h0.squaredNorm()).epsilon(1e-14));
+          relative(-0.5 * kMu0 * alpha(kA, 3000.0) * h0.squaredNorm(), 1e-14));
     CHECK(e.flags.size() == 0);
   }
 }
@@ -50,12 +52,12 @@ TEST_CASE("two equal spheres along and across the field: closed-form moments and
           add(p, Vec3(0, 0, r), kA, mu_r);
           const Evaluation e = evaluate(model, p);
           const double m = alpha(kA, mu_r) * h0 / (1 - 2 * beta * std::pow(kA / r, 3));
-          CHECK(e.moment[0].z() == doctest::Approx(m).epsilon(1e-11));
-          CHECK(e.moment[1].z() == doctest::Approx(m).epsilon(1e-11));
+          CHECK(e.moment[0].z() == relative(m, 1e-11));
+          CHECK(e.moment[1].z() == relative(m, 1e-11));
           CHECK(e.force[0].z() ==
-                doctest::Approx(3 * kMu0 * m * m / (2 * kPi * std::pow(r, 4))).epsilon(1e-10));
-          CHECK(e.force[1].z() == doctest::Approx(-e.force[0].z()).epsilon(1e-12));
-          CHECK(e.energy_J == doctest::Approx(-kMu0 * m * h0).epsilon(1e-11));
+                relative(3 * kMu0 * m * m / (2 * kPi * std::pow(r, 4)), 1e-10));
+          CHECK(e.force[1].z() == relative(-e.force[0].z(), 1e-12));
+          CHECK(e.energy_J == relative(-kMu0 * m * h0, 1e-11));
         }
         {  // across: m = alpha H0 / (1 + beta a^3 / r^3); repulsion 3 mu0 m^2 / (4 pi r^4)
           Particles p;
@@ -64,10 +66,10 @@ TEST_CASE("two equal spheres along and across the field: closed-form moments and
           model.reset_warm_start();
           const Evaluation e = evaluate(model, p);
           const double m = alpha(kA, mu_r) * h0 / (1 + beta * std::pow(kA / r, 3));
-          CHECK(e.moment[0].z() == doctest::Approx(m).epsilon(1e-11));
+          CHECK(e.moment[0].z() == relative(m, 1e-11));
           CHECK(e.force[0].x() ==
-                doctest::Approx(-3 * kMu0 * m * m / (4 * kPi * std::pow(r, 4))).epsilon(1e-10));
-          CHECK(e.force[1].x() == doctest::Approx(-e.force[0].x()).epsilon(1e-12));
+                relative(-3 * kMu0 * m * m / (4 * kPi * std::pow(r, 4)), 1e-10));
+          CHECK(e.force[1].x() == relative(-e.force[0].x(), 1e-12));
         }
       }
     }
@@ -87,10 +89,10 @@ TEST_CASE("unequal spheres: pair closed form and a three-sphere dense solve writ
     const double t = 2.0 / (4 * kPi * r * r * r), al1 = alpha(a1, mu1), al2 = alpha(a2, mu2);
     const double m1 = al1 * h0 * (1 + al2 * t) / (1 - al1 * al2 * t * t);
     const double m2 = al2 * h0 * (1 + al1 * t) / (1 - al1 * al2 * t * t);
-    CHECK(e.moment[0].z() == doctest::Approx(m1).epsilon(1e-12));
-    CHECK(e.moment[1].z() == doctest::Approx(m2).epsilon(1e-12));
+    CHECK(e.moment[0].z() == relative(m1, 1e-12));
+    CHECK(e.moment[1].z() == relative(m2, 1e-12));
     CHECK(e.force[0].z() ==
-          doctest::Approx(3 * kMu0 * m1 * m2 / (2 * kPi * std::pow(r, 4))).epsilon(1e-11));
+          relative(3 * kMu0 * m1 * m2 / (2 * kPi * std::pow(r, 4)), 1e-11));
   }
   // Three spheres in general position in an oblique field: 9 x 9 system m = A (H0 + T m).
   const std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(1.1e-5, 2e-6, 3e-6), Vec3(-2e-6, 9e-6, 8e-6)};
@@ -180,7 +182,7 @@ TEST_CASE("the force is minus the gradient of U = -(mu0/2) sum m . H_ext, moment
     double u = 0.0;
     for (Index i = 0; i < p.size(); ++i)
       u -= 0.5 * kMu0 * e.moment[i].dot(magnets.H(p.position()[i]));
-    CHECK(e.energy_J == doctest::Approx(u).epsilon(1e-12));
+    CHECK(e.energy_J == relative(u, 1e-12));
     return u;
   };
   MutualDipoles<CuboidMagnets> model{magnets, {}, with_solver(MutualSolver::direct)};
@@ -243,6 +245,5 @@ TEST_CASE("non-magnetic particles carry no moment and change nothing") {
   CHECK(e.force[1].norm() == 0.0);
   const double beta = clausius_mossotti_factor(3000.0), r = 4.8 * kA;
   CHECK(e.moment[0].z() ==
-        doctest::Approx(alpha(kA, 3000.0) * 5e4 / (1 - 2 * beta * std::pow(kA / r, 3)))
-            .epsilon(1e-10));
+        relative(alpha(kA, 3000.0) * 5e4 / (1 - 2 * beta * std::pow(kA / r, 3)), 1e-10));
 }

@@ -2,6 +2,7 @@
 // force-energy identity, direct against iterative, warm starts, momentum conservation, error
 // reporting, checkpoints.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
@@ -17,6 +18,7 @@
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
 using namespace mrfluid::magnetic::test_support;
+using mrfluid::test::relative;
 
 TEST_CASE("saturating mutual pair: moments against a scalar solve written in the test") {
   const double ms = 1.36e6, r = 2.2 * kA, chi0 = 2999.0, volume = 4.0 / 3.0 * kPi * std::pow(kA, 3);
@@ -44,10 +46,10 @@ TEST_CASE("saturating mutual pair: moments against a scalar solve written in the
           UniformField(Vec3(0, 0, h0)), FrohlichKennelly(), with_solver(solver, 1e-12)};
       const Evaluation e = evaluate(model, p);
       CAPTURE(h0);
-      CHECK(e.moment[0].z() == doctest::Approx(m_ref).epsilon(1e-9));
-      CHECK(e.moment[1].z() == doctest::Approx(m_ref).epsilon(1e-9));
+      CHECK(e.moment[0].z() == relative(m_ref, 1e-9));
+      CHECK(e.moment[1].z() == relative(m_ref, 1e-9));
       CHECK(e.force[0].z() ==
-            doctest::Approx(3 * kMu0 * m_ref * m_ref / (2 * kPi * std::pow(r, 4))).epsilon(1e-8));
+            relative(3 * kMu0 * m_ref * m_ref / (2 * kPi * std::pow(r, 4)), 1e-8));
       CHECK(model.last_solve().converged);
       CHECK(model.last_solve().newton_iterations >= 1);
       CHECK(e.flags.size() == 0);
@@ -156,7 +158,7 @@ TEST_CASE("non-convergence and loss of definiteness are errors that say so") {
   const Evaluation e = evaluate(model, p);
   REQUIRE(e.flags.has_error());
   CHECK(std::string(e.flags[0].cause).find("did not converge") != std::string::npos);
-  CHECK(e.flags[0].value == doctest::Approx(model.last_solve().relative_residual));
+  CHECK(e.flags[0].value == relative(model.last_solve().relative_residual, 1e-12));
   CHECK(e.flags[0].value > 1e-12);
   CHECK(model.last_solve().iterations == 2);
   CHECK_FALSE(model.last_solve().converged);

@@ -3,6 +3,7 @@
 // over another, exactness outside contact, continuity, derivatives, positive definiteness of
 // collapsed clusters, and the force-energy identity through overlap.
 #include <doctest/doctest.h>
+#include "approx.hpp"
 #include <mrfluid/integrate/forces.hpp>
 #include <mrfluid/integrate/simulation.hpp>
 #include <mrfluid/integrate/velocity_verlet.hpp>
@@ -19,6 +20,7 @@
 
 using namespace mrfluid;
 using namespace mrfluid::magnetic;
+using mrfluid::test::relative;
 
 namespace {
 constexpr double kPi = constants::pi;
@@ -134,7 +136,7 @@ TEST_CASE(
   }
   // Concentric equal spheres: the field inside a uniformly magnetized sphere, -m / (3 V).
   const DipoleCoupling c = kernel.coupling(1e-12 * kA, kA, kA);
-  CHECK(c.isotropic_per_m3 == doctest::Approx(-1.0 / (4 * kPi * std::pow(kA, 3))).epsilon(1e-9));
+  CHECK(c.isotropic_per_m3 == relative(-1.0 / (4 * kPi * std::pow(kA, 3)), 1e-9));
   CHECK(std::abs(c.axial_per_m3) < 1e-9 / std::pow(kA, 3));
 }
 
@@ -289,6 +291,6 @@ TEST_CASE(
   MESSAGE("settled overlap " << overlap / (2 * kA) << " of the diameter (balance "
                              << overlap_ref / (2 * kA) << "; contact force / k at touching "
                              << force(2 * kA) / k / (2 * kA) << ")");
-  CHECK(overlap == doctest::Approx(overlap_ref).epsilon(1e-6));
+  CHECK(overlap == relative(overlap_ref, 1e-6));
   CHECK(sim.particles().velocity()[0].norm() < 1e-9);
 }
