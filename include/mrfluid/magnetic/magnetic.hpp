@@ -22,3 +22,4 @@
 #include "mrfluid/magnetic/slab_ewald_table.hpp"
 #include "mrfluid/magnetic/tensor_gradient.hpp"
 #include "mrfluid/magnetic/volume_averaged_dipole.hpp"
+#include "mrfluid/magnetic/wall_image_sum.hpp"

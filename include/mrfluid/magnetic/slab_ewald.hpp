@@ -69,7 +69,7 @@ class SlabEwald {
   /// \param period_x_m L_x > 0, \param period_y_m L_y > 0 [m];
   /// \param tolerance relative truncation error eps in [1e-15, 1e-3].
   SlabEwald(double period_x_m, double period_y_m, double tolerance = 1e-12)
-      : lx_(period_x_m), ly_(period_y_m) {
+      : lx_(period_x_m), ly_(period_y_m), tolerance_(tolerance) {
     require_positive("SlabEwald period_x_m", period_x_m);
     require_positive("SlabEwald period_y_m", period_y_m);
     require_in_range("SlabEwald tolerance", tolerance, 1e-15, 1e-3);
@@ -177,6 +177,57 @@ class SlabEwald {
       g.component[9] += 8.0 * alpha_ * alpha_ * z * layer;
       *gradient = g;
     }
+  }
+
+  /// T_per(d) [1/m^3] (and its gradient) for |d_z| > 0 from the purely spectral form of the
+  /// lattice sum, phi = (2 pi / A) sum_{k != 0} cos(k . rho) e^{-k |z|} / k - 2 pi |z| / A: no
+  /// real-space part, and the k = 0 term has no second derivative off the layer (a uniform sheet
+  /// of dipoles has no field outside it). Converges like e^{-k |z|}: |k| <= (ln(1/eps) + 5)/|z|,
+  /// so it is cheap for |z| >~ L/2 (wall images, distant layers). Any d_x, d_y.
+  void far_tensor(const Vec3& d, Mat3& t, TensorGradient* gradient) const noexcept {
+    t.setZero();
+    if (gradient != nullptr) *gradient = TensorGradient{};
+    const double z = std::abs(d.z());
+    if (!(z > 0.0)) return;
+    const double sign = d.z() < 0.0 ? -1.0 : 1.0;
+    const double k_max = (std::log(1.0 / tolerance_) + 5.0) / z;
+    const int mx_max = std::min(63, static_cast<int>(k_max * lx_ / (2.0 * constants::pi)));
+    const int my_max = std::min(63, static_cast<int>(k_max * ly_ / (2.0 * constants::pi)));
+    const double pre = 1.0 / area_;
+    std::array<double, 10> gg{};
+    for (int mx = 0; mx <= mx_max; ++mx) {
+      for (int my = -my_max; my <= my_max; ++my) {
+        if (mx == 0 && my <= 0) continue;
+        const double kx = 2.0 * constants::pi * mx / lx_, ky = 2.0 * constants::pi * my / ly_;
+        const double k = std::hypot(kx, ky);
+        if (k > k_max) continue;
+        const double q = kx * d.x() + ky * d.y();
+        const double e = pre * std::exp(-k * z);
+        const double c = std::cos(q) * e, s = std::sin(q) * e;
+        t(0, 0) -= kx * kx * c / k;
+        t(0, 1) -= kx * ky * c / k;
+        t(1, 1) -= ky * ky * c / k;
+        t(0, 2) += sign * kx * s;
+        t(1, 2) += sign * ky * s;
+        t(2, 2) += k * c;
+        if (gradient != nullptr) {
+          gg[0] += kx * kx * kx * s / k;
+          gg[1] += kx * kx * ky * s / k;
+          gg[2] += sign * kx * kx * c;
+          gg[3] += kx * ky * ky * s / k;
+          gg[4] += sign * kx * ky * c;
+          gg[5] -= kx * k * s;
+          gg[6] += ky * ky * ky * s / k;
+          gg[7] += sign * ky * ky * c;
+          gg[8] -= ky * k * s;
+          gg[9] -= sign * k * k * c;
+        }
+      }
+    }
+    t(1, 0) = t(0, 1);
+    t(2, 0) = t(0, 2);
+    t(2, 1) = t(1, 2);
+    if (gradient != nullptr) gradient->component = gg;
   }
 
   /// T_per(d) [1/m^3] for d not a lattice vector (point dipole plus remainder); d = 0 is the
@@ -310,7 +361,7 @@ class SlabEwald {
     }
   }
 
-  double lx_, ly_, area_ = 0.0, alpha_ = 0.0, cutoff_ = 0.0;
+  double lx_, ly_, tolerance_, area_ = 0.0, alpha_ = 0.0, cutoff_ = 0.0;
   int images_x_ = 1, images_y_ = 1, max_mx_ = 0, max_my_ = 0;
   std::vector<Wave> waves_;
 };
