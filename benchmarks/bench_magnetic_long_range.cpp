@@ -81,8 +81,7 @@ const Result& reference() {
     MutualSolverParameters s = solver();
     s.relative_tolerance = 1e-12;
     MutualDipoles<CuboidMagnets, LinearMagnetization, SlabEwaldSum<VolumeAveragedDipole>> model(
-        paper_magnets(0.3), LinearMagnetization{}, s,
-        SlabEwaldSum<VolumeAveragedDipole>(direct));
+        paper_magnets(0.3), LinearMagnetization{}, s, SlabEwaldSum<VolumeAveragedDipole>(direct));
     return evaluate(model, paper_scene());
   }();
   return r;
@@ -91,8 +90,8 @@ const Result& reference() {
 template <class Sum>
 void long_range(benchmark::State& state, Sum sum) {
   Particles p = paper_scene();
-  MutualDipoles<CuboidMagnets, LinearMagnetization, Sum> model(paper_magnets(0.3),
-                                                               LinearMagnetization{}, solver(), sum);
+  MutualDipoles<CuboidMagnets, LinearMagnetization, Sum> model(
+      paper_magnets(0.3), LinearMagnetization{}, solver(), sum);
   const Result first = evaluate(model, p);
   const Result& ref = reference();
   double m_err = 0, f_err = 0, m_max = 0, f_max = 0, ratio = 0;

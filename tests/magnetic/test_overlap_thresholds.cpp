@@ -48,8 +48,7 @@ double zeta3() {  // sum n^-3 with the Euler-Maclaurin tail
 }
 
 /// max over r in (lo, hi) of f by golden section (f unimodal there); returns {r, f(r)}.
-std::pair<double, double> golden_max(const std::function<double(double)>& f, double lo,
-                                     double hi) {
+std::pair<double, double> golden_max(const std::function<double(double)>& f, double lo, double hi) {
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double a = lo, b = hi, c = b - g * (b - a), d = a + g * (b - a);
   double fc = f(c), fd = f(d);
@@ -64,20 +63,22 @@ std::pair<double, double> golden_max(const std::function<double(double)>& f, dou
 }
 
 /// Independent closed forms, force per H0^2 [N m^2/A^2] at centre distance r (along H).
-double pair_force_per_h2(double r) {  // m = alpha H0 / (1 - alpha/(2 pi r^3)), F = 3 mu0 m^2/(2 pi r^4)
+double pair_force_per_h2(
+    double r) {  // m = alpha H0 / (1 - alpha/(2 pi r^3)), F = 3 mu0 m^2/(2 pi r^4)
   const double al = alpha(kA, kMuR);
   const double m = al / (1.0 - al / (2.0 * kPi * r * r * r));
   return 3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4));
 }
-double chain_bond_load_per_h2(double r) {  // infinite chain: zeta(3) times the pair law, zeta(3) in m
+double chain_bond_load_per_h2(
+    double r) {  // infinite chain: zeta(3) times the pair law, zeta(3) in m
   const double al = alpha(kA, kMuR), z3 = zeta3();
   const double m = al / (1.0 - al * z3 / (kPi * r * r * r));
   return z3 * 3.0 * kMu0 * m * m / (2.0 * kPi * std::pow(r, 4));
 }
 /// The field [A/m] above which k (2a - r) = H0^2 g(r) has no solution: H*^2 = max k(2a - r)/g.
 double threshold(const std::function<double(double)>& g, double r_lo) {
-  return std::sqrt(golden_max([&](double r) { return kK * (2 * kA - r) / g(r); }, r_lo, 2 * kA)
-                       .second);
+  return std::sqrt(
+      golden_max([&](double r) { return kK * (2 * kA - r) / g(r); }, r_lo, 2 * kA).second);
 }
 
 /// The library's compressive load per H0^2 on the middle bond of a chain of n spheres spaced r
@@ -94,7 +95,9 @@ double library_bond_load_per_h2(Index n, double r) {
 }
 }  // namespace
 
-TEST_CASE("Point dipoles: no stable balance of a touching pair above 7.7e4 A/m, of a chain above 2.5e4 A/m") {
+TEST_CASE(
+    "Point dipoles: no stable balance of a touching pair above 7.7e4 A/m, of a chain above 2.5e4 "
+    "A/m") {
   const double r_pair_catastrophe = std::cbrt(2.0 * (kMuR - 1) / (kMuR + 2)) * kA;  // 1.26 a
   const double r_chain_catastrophe = std::cbrt(4.0 * zeta3() * (kMuR - 1) / (kMuR + 2)) * kA;
   const double h_pair = threshold(pair_force_per_h2, r_pair_catastrophe * 1.0001);
@@ -116,7 +119,9 @@ TEST_CASE("Point dipoles: no stable balance of a touching pair above 7.7e4 A/m, 
   CHECK(h_chain_lib == rel(h_chain, 0.01));
 }
 
-TEST_CASE("Point dipoles, quasi-static field ramp: the pair holds just below H* and runs away just above") {
+TEST_CASE(
+    "Point dipoles, quasi-static field ramp: the pair holds just below H* and runs away just "
+    "above") {
   const double r_cat = std::cbrt(2.0 * (kMuR - 1) / (kMuR + 2)) * kA;
   const double h_star = threshold(pair_force_per_h2, r_cat * 1.0001);
   using Model = MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<PointDipole>>;
@@ -136,8 +141,7 @@ TEST_CASE("Point dipoles, quasi-static field ramp: the pair holds just below H* 
   watch.overlap_fraction_threshold = 0.25;
   watch.stop_on_runaway = true;
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
-      p, box,
-      Physics{spring, oil, Model{UniformField(Vec3(0, 0, 0.5 * h_star))}, Detector{watch}},
+      p, box, Physics{spring, oil, Model{UniformField(Vec3(0, 0, 0.5 * h_star))}, Detector{watch}},
       SimulationOptions{.time_step_s = 1e-7}};
   auto& model = sim.forces().get<Model>();
   // Ramp 0.5 H* -> 0.995 H* over 1 ms, hold 0.2 ms: the overlap is the stable root.
@@ -148,8 +152,10 @@ TEST_CASE("Point dipoles, quasi-static field ramp: the pair holds just below H* 
   }
   sim.run(2000);
   const double h_hold = 0.995 * h_star;
-  double lo = 0.0, hi = 2 * kA - golden_max([](double r) { return kK * (2 * kA - r) / pair_force_per_h2(r); },
-                                            r_cat * 1.0001, 2 * kA).first;
+  double lo = 0.0,
+         hi = 2 * kA - golden_max([](double r) { return kK * (2 * kA - r) / pair_force_per_h2(r); },
+                                  r_cat * 1.0001, 2 * kA)
+                           .first;
   for (int it = 0; it < 200; ++it) {  // the stable root lies below the saddle-node overlap
     const double mid = 0.5 * (lo + hi);
     (kK * mid < h_hold * h_hold * pair_force_per_h2(2 * kA - mid) ? lo : hi) = mid;
@@ -219,7 +225,9 @@ struct BallPair {
 };
 }  // namespace
 
-TEST_CASE("Regularised law: a touching pair at 9.34e4 A/m settles at delta = 5.03% of d, and the detector reports it") {
+TEST_CASE(
+    "Regularised law: a touching pair at 9.34e4 A/m settles at delta = 5.03% of d, and the "
+    "detector reports it") {
   // Independent balance. The field of one uniformly magnetized ball averaged over the other is
   // grad grad W m, W the potential of the self-convolved charge rho (above): T_zz = W'' on the
   // axis, and the coaxial attraction at fixed moments is -mu0 m^2 dT_zz/dr with the mutual

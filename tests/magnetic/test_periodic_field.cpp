@@ -58,7 +58,8 @@ TEST_CASE("The uniform centre field: the paper's magnets at 0.1, 0.3, 0.5 T") {
   }
 }
 
-TEST_CASE("Crossing a cell face: the energy a sphere gains per crossing in the non-periodic field") {
+TEST_CASE(
+    "Crossing a cell face: the energy a sphere gains per crossing in the non-periodic field") {
   const double y = 0.5 * kL, z = 5e-6, eps = 1e-9 * kL;
   const auto magnets = paper_magnets(0.3);
   const double al = alpha(kA, 3000.0);
@@ -66,8 +67,9 @@ TEST_CASE("Crossing a cell face: the energy a sphere gains per crossing in the n
   const Evaluation before = at(magnets, {Vec3(kL - eps, y, z)});
   const Evaluation after = at(magnets, {Vec3(0.0, y, z)});
   const double jump = after.energy_J - before.energy_J;
-  MESSAGE("lone sphere at 0.3 T, 5 um above the wall: U = " << before.energy_J << " J, jump "
-          << jump << " J; m_x/m_z " << before.moment[0].x() / before.moment[0].z() << " -> "
+  MESSAGE("lone sphere at 0.3 T, 5 um above the wall: U = "
+          << before.energy_J << " J, jump " << jump << " J; m_x/m_z "
+          << before.moment[0].x() / before.moment[0].z() << " -> "
           << after.moment[0].x() / after.moment[0].z());
   CHECK(std::abs(jump) < 1e-6 * std::abs(before.energy_J));
   CHECK(after.moment[0].x() == rel(-before.moment[0].x(), 1e-6));
@@ -99,7 +101,8 @@ TEST_CASE("Crossing a cell face: the energy a sphere gains per crossing in the n
     const double u0 = at(m, {Vec3(0.0, y, z)}).energy_J;
     const double ul = at(m, {Vec3(kL - eps, y, z)}).energy_J;
     MESSAGE("magnets moved by " << dx << " m: work over a traversal " << work
-            << " J, U(0) - U(L) = " << u0 - ul << " J (|U| = " << std::abs(u0) << " J)");
+                                << " J, U(0) - U(L) = " << u0 - ul << " J (|U| = " << std::abs(u0)
+                                << " J)");
     CHECK(std::abs(work - (u0 - ul)) < 1e-8 * f_max * kL);
     if (dx == 0.0) {
       CHECK(std::abs(work) < 1e-8 * f_max * kL);
@@ -128,8 +131,9 @@ TEST_CASE("Crossing a cell face: the energy a sphere gains per crossing in the n
       b[static_cast<std::size_t>(3 + c)] = al * h2[c];
     }
     const std::vector<double> m = gauss_solve(a, b);
-    const double u = -0.5 * kMu0 * (m[0] * h1.x() + m[1] * h1.y() + m[2] * h1.z() +
-                                    m[3] * h2.x() + m[4] * h2.y() + m[5] * h2.z());
+    const double u = -0.5 * kMu0 *
+                     (m[0] * h1.x() + m[1] * h1.y() + m[2] * h1.z() + m[3] * h2.x() +
+                      m[4] * h2.y() + m[5] * h2.z());
     const Evaluation e = at(magnets, {p1, p2}, MinimumImageSum<PointDipole>{});
     CHECK(e.energy_J == rel(u, 1e-10));
     return u;
@@ -141,8 +145,9 @@ TEST_CASE("Crossing a cell face: the energy a sphere gains per crossing in the n
     const Vec3 p1(0.0, y, z), p2(2.2 * kA, y, z);
     return at(magnets, {p1, p2}, MinimumImageSum<PointDipole>{}).energy_J;
   }();
-  MESSAGE("pair across the face at 0.3 T: U = " << u_before << " J, jump " << u_after - u_before
-          << " J (" << (u_after - u_before) / std::abs(u_before) << " of |U|)");
+  MESSAGE("pair across the face at 0.3 T: U = "
+          << u_before << " J, jump " << u_after - u_before << " J ("
+          << (u_after - u_before) / std::abs(u_before) << " of |U|)");
   CHECK(std::abs(u_after - u_before) > 1e-4 * std::abs(u_before));
   // In the uniform centre field the same crossing has no jump.
   const UniformField centre = uniform_centre_field(magnets, kCell);

@@ -85,7 +85,9 @@ SlabEwaldSum<PointDipole> direct_ewald() {
 }
 }  // namespace
 
-TEST_CASE("Square lattice: the field at a site of equal z-dipoles is -(m/(4 pi L^3)) 4 zeta(3/2) beta(3/2)") {
+TEST_CASE(
+    "Square lattice: the field at a site of equal z-dipoles is -(m/(4 pi L^3)) 4 zeta(3/2) "
+    "beta(3/2)") {
   const double s = square_lattice_sum();
   CHECK(s == rel(9.0336217, 1e-7));  // literature value, as a sanity check
   const SlabEwald ewald(kL, kL);
@@ -136,8 +138,8 @@ TEST_CASE("Slab Ewald sum agrees with explicit images plus the continuum tail as
     ImageSum<PointDipole> bare({.image_radius_m = rc * kL, .continuum_tail = false});
     with_tail.push_back((assembled(images, p) - reference).cwiseAbs().maxCoeff() / scale);
     without_tail.push_back((assembled(bare, p) - reference).cwiseAbs().maxCoeff() / scale);
-    MESSAGE("R_c = " << rc << " L: max |G - G_ewald| / max|G| = " << with_tail.back()
-                     << " (tail), " << without_tail.back() << " (no tail)");
+    MESSAGE("R_c = " << rc << " L: max |G - G_ewald| / max|G| = " << with_tail.back() << " (tail), "
+                     << without_tail.back() << " (no tail)");
   }
   // With the tail the error falls like R_c^-3 (sheet thickness^2 / R_c^3); without, like 1/R_c.
   CHECK(with_tail.back() < 5e-6);
@@ -164,8 +166,7 @@ TEST_CASE("Slab Ewald gradient against finite differences; table against the dir
       ewald.remainder(d - h * Vec3::Unit(c), tm, nullptr);
       const Mat3 fd = (tp - tm) / (2 * h);
       for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b)
-          worst_fd = std::max(worst_fd, std::abs(fd(a, b) - g(a, b, c)));
+        for (int b = 0; b < 3; ++b) worst_fd = std::max(worst_fd, std::abs(fd(a, b) - g(a, b, c)));
     }
   }
   MESSAGE("gradient vs finite differences: max error / max |D| = " << worst_fd / scale_fd);
@@ -195,8 +196,8 @@ TEST_CASE("Slab Ewald gradient against finite differences; table against the dir
         scale_g = std::max(scale_g, std::abs(g.component[k]));
       }
     }
-    MESSAGE("table L/" << cells << ": max error / max |R| = " << worst_t / scale_t
-                       << ", gradient " << worst_g / scale_g);
+    MESSAGE("table L/" << cells << ": max error / max |R| = " << worst_t / scale_t << ", gradient "
+                       << worst_g / scale_g);
     if (cells == 64) {
       CHECK(worst_t / scale_t < 3e-3);
       CHECK(worst_g / scale_g < 5e-3);
@@ -227,7 +228,7 @@ TEST_CASE("Slab Ewald mutual dipoles: force = -grad U with re-solved moments; ta
     m_err = std::max(m_err, (t.moment[i] - e.moment[i]).norm());
   }
   MESSAGE("table (L/64) vs direct Ewald: moments " << m_err / m_scale << ", forces "
-                                                    << f_err / f_scale << " of the largest");
+                                                   << f_err / f_scale << " of the largest");
   CHECK(m_err < 1e-5 * m_scale);
   CHECK(f_err < 1e-4 * f_scale);
   CHECK(t.energy_J == rel(e.energy_J, 1e-6));
@@ -274,7 +275,8 @@ TEST_CASE("Minimum image and image sums: their definitions, continuity across th
   for (Index i = 0; i < p.size(); ++i) {
     for (Index j = 0; j < p.size(); ++j) {
       const Vec3 d = kSlab.minimum_image(p.position()[j] - p.position()[i]);
-      const Mat3 block = gm.block<3, 3>(3 * static_cast<Eigen::Index>(i), 3 * static_cast<Eigen::Index>(j));
+      const Mat3 block =
+          gm.block<3, 3>(3 * static_cast<Eigen::Index>(i), 3 * static_cast<Eigen::Index>(j));
       if (i == j || d.norm() >= 0.5 * kL) {
         CHECK(block.norm() == 0.0);
       } else {
@@ -301,8 +303,7 @@ TEST_CASE("Minimum image and image sums: their definitions, continuity across th
   const double ea = energy(MinimumImageSum<PointDipole>{}, a);
   CHECK(energy(MinimumImageSum<PointDipole>{}, b) == rel(ea, 1e-9));
   const double ia = energy(ImageSum<PointDipole>({.image_radius_m = 3 * kL}), a);
-  CHECK(energy(ImageSum<PointDipole>({.image_radius_m = 3 * kL}), b) ==
-        rel(ia, 1e-9));
+  CHECK(energy(ImageSum<PointDipole>({.image_radius_m = 3 * kL}), b) == rel(ia, 1e-9));
   const double sa = energy(SlabEwaldSum<PointDipole>{}, a);
   CHECK(energy(SlabEwaldSum<PointDipole>{}, b) == rel(sa, 1e-9));
   CHECK(ewald_g.allFinite());

@@ -57,7 +57,9 @@ double mean_moment_ratio(const Particles& p, double h0) {
 }
 }  // namespace
 
-TEST_CASE("Mean moment of a random periodic layer: 1/(1 + 2 phi beta) with the slab sum, not as an isolated cell") {
+TEST_CASE(
+    "Mean moment of a random periodic layer: 1/(1 + 2 phi beta) with the slab sum, not as an "
+    "isolated cell") {
   const double beta = (3000.0 - 1.0) / (3000.0 + 2.0);
   double slab = 0.0, isolated = 0.0;
   const int samples = 2;
@@ -68,14 +70,15 @@ TEST_CASE("Mean moment of a random periodic layer: 1/(1 + 2 phi beta) with the s
   }
   const double phi = 362 * 4.0 / 3.0 * kPi * std::pow(kA, 3) / std::pow(kL, 3);
   const double slab_theory = 1.0 / (1.0 + 2.0 * phi * beta);
-  MESSAGE("phi = " << phi << ": <m_z>/(alpha H0) slab Ewald " << slab << " (1/(1 + 2 phi beta) = "
-                   << slab_theory << "), isolated cell " << isolated);
+  MESSAGE("phi = " << phi << ": <m_z>/(alpha H0) slab Ewald " << slab
+                   << " (1/(1 + 2 phi beta) = " << slab_theory << "), isolated cell " << isolated);
   CHECK(slab == doctest::Approx(slab_theory).epsilon(0.03).scale(0.0));
   CHECK(std::abs(isolated - slab_theory) > 0.15);
   CHECK(isolated == doctest::Approx(1.0).epsilon(0.1).scale(0.0));
 }
 
-TEST_CASE("Slab sum with the regularised kernel: collapsed periodic clusters stay positive definite") {
+TEST_CASE(
+    "Slab sum with the regularised kernel: collapsed periodic clusters stay positive definite") {
   const double beta = (3000.0 - 1.0) / (3000.0 + 2.0);
   double worst_low = 1e300, worst_cond = 0.0;
   for (double fraction : {0.2, 0.5, 0.8, 1.0}) {
@@ -87,7 +90,8 @@ TEST_CASE("Slab sum with the regularised kernel: collapsed periodic clusters sta
           for (int k = 0; k < side; ++k)
             add(p, Vec3(0.5 * kL + i * spacing, 0.1 * kL + j * spacing, 0.5 * kL + k * spacing));
       // and a pressed row of six across the periodic face x = L
-      for (int k = 0; k < 6; ++k) add(p, Vec3(std::fmod(0.98 * kL + k * spacing, kL), 0.7 * kL, 0.3 * kL));
+      for (int k = 0; k < 6; ++k)
+        add(p, Vec3(std::fmod(0.98 * kL + k * spacing, kL), 0.7 * kL, 0.3 * kL));
       SlabEwaldSum<VolumeAveragedDipole> sum;
       FlagBuffer flags;
       const StepContext ctx{0.0, 0.0, 0, &kSlab, &flags};
@@ -103,8 +107,7 @@ TEST_CASE("Slab sum with the regularised kernel: collapsed periodic clusters sta
       CHECK(low >= (1 - beta) * (1 - 1e-9));
     }
   }
-  MESSAGE("slab sum, collapsed clusters: smallest eigenvalue / (1 - beta) >= " << worst_low
-                                                                              << ", condition number x (1 - beta) <= "
-                                                                              << worst_cond);
+  MESSAGE("slab sum, collapsed clusters: smallest eigenvalue / (1 - beta) >= "
+          << worst_low << ", condition number x (1 - beta) <= " << worst_cond);
   CHECK(worst_cond < 1.0);
 }

@@ -120,7 +120,9 @@ Particles layer(Index n, unsigned seed, const Domain& d) {
 }
 }  // namespace
 
-TEST_CASE("Periodic layer between walls: force = -grad U; the gap potential removes the slab demagnetization") {
+TEST_CASE(
+    "Periodic layer between walls: force = -grad U; the gap potential removes the slab "
+    "demagnetization") {
   const Domain cell{Vec3::Zero(), Vec3::Constant(kL), {true, true, false}};
   const double h0 = 9.34e4;
   {
@@ -142,7 +144,8 @@ TEST_CASE("Periodic layer between walls: force = -grad U; the gap potential remo
         plus.position()[i][c] += h;
         minus.position()[i][c] -= h;
         const double fd =
-            -(evaluate(model, plus, cell).energy_J - evaluate(model, minus, cell).energy_J) / (2 * h);
+            -(evaluate(model, plus, cell).energy_J - evaluate(model, minus, cell).energy_J) /
+            (2 * h);
         worst = std::max(worst, std::abs(fd - e.force[i][c]));
       }
     }
@@ -169,9 +172,9 @@ TEST_CASE("Periodic layer between walls: force = -grad U; the gap potential remo
   const double circuit = mean(WallImageSum<VolumeAveragedDipole>(iron));
   const double slab = mean(SlabEwaldSum<VolumeAveragedDipole>{});
   MESSAGE("<m_z>/(alpha H0): slab " << slab << ", iron images " << images << ", iron circuit "
-                                    << circuit << "; 1/(1 + 2 phi beta) = "
-                                    << 1 / (1 + 2 * phi * beta) << ", 1/(1 - phi beta) = "
-                                    << 1 / (1 - phi * beta));
+                                    << circuit
+                                    << "; 1/(1 + 2 phi beta) = " << 1 / (1 + 2 * phi * beta)
+                                    << ", 1/(1 - phi beta) = " << 1 / (1 - phi * beta));
   CHECK(circuit == rel(1 / (1 - phi * beta), 0.05));
   CHECK(images < 1.1 * slab);
   CHECK(circuit > 1.5 * slab);

@@ -55,12 +55,13 @@ class ImageSum {
   void prepare(const Particles& /*particles*/, const Domain& domain, const StepContext& ctx) {
     valid_ = domain.periodic(axis::x) && domain.periodic(axis::y) && !domain.periodic(axis::z);
     if (!valid_) {
-      ctx.flag("ImageSum needs a domain periodic in x and y and bounded in z; periodic axes "
-               "(digits x y z)",
-               -1, -1,
-               100.0 * domain.periodic(axis::x) + 10.0 * domain.periodic(axis::y) +
-                   1.0 * domain.periodic(axis::z),
-               Severity::error);
+      ctx.flag(
+          "ImageSum needs a domain periodic in x and y and bounded in z; periodic axes "
+          "(digits x y z)",
+          -1, -1,
+          100.0 * domain.periodic(axis::x) + 10.0 * domain.periodic(axis::y) +
+              1.0 * domain.periodic(axis::z),
+          Severity::error);
       return;
     }
     lx_ = domain.length().x();
@@ -87,8 +88,8 @@ class ImageSum {
     Vec3 total = Vec3::Zero();
     for (Index i = 0; i < n; ++i) total += moment_A_m2[i];
     for (Index i = 0; i < n; ++i) {
-      field_A_m[i] = valid_ ? Vec3(self_ * moment_A_m2[i] + tail_ * (total - moment_A_m2[i]))
-                            : Vec3::Zero();
+      field_A_m[i] =
+          valid_ ? Vec3(self_ * moment_A_m2[i] + tail_ * (total - moment_A_m2[i])) : Vec3::Zero();
     }
     if (!valid_) return;
     for (Index i = 0; i < n; ++i) {

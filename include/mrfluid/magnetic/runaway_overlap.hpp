@@ -81,13 +81,11 @@ struct RunawayOverlapParameters {
     require_in_range("RunawayOverlapParameters::overlap_fraction_threshold",
                      overlap_fraction_threshold, 1e-12, 1.0);
     if (check_every_steps < 1) {
-      throw InvalidArgument("RunawayOverlapParameters::check_every_steps", "0",
-                            "an integer >= 1");
+      throw InvalidArgument("RunawayOverlapParameters::check_every_steps", "0", "an integer >= 1");
     }
-    require_in_range("RunawayOverlapParameters::repeat_factor", repeat_factor, 1.0 + 1e-12,
+    require_in_range("RunawayOverlapParameters::repeat_factor", repeat_factor, 1.0 + 1e-12, 1e300);
+    require_in_range("RunawayOverlapParameters::contact_damping_N_s_m", contact_damping_N_s_m, 0.0,
                      1e300);
-    require_in_range("RunawayOverlapParameters::contact_damping_N_s_m", contact_damping_N_s_m,
-                     0.0, 1e300);
   }
 };
 
@@ -148,9 +146,10 @@ class RunawayOverlapDetector {
              event_.magnetic_force_N);
     ctx.flag("runaway overlap: contact stiffness that would hold it at the threshold [N/m]",
              event_.id_i, event_.id_j, event_.stiffness_needed_N_m);
-    ctx.flag("runaway overlap: time step the contact stability estimate requires with that "
-             "stiffness [s]",
-             event_.id_i, event_.id_j, event_.time_step_needed_s);
+    ctx.flag(
+        "runaway overlap: time step the contact stability estimate requires with that "
+        "stiffness [s]",
+        event_.id_i, event_.id_j, event_.time_step_needed_s);
   }
 
   /// The latest report (all zero before the first).
@@ -203,14 +202,15 @@ class RunawayOverlapDetector {
                                (alpha_j > 0.0 ? m[j].norm() / alpha_j : 0.0));
     if (r > 0.0) {
       const Vec3 unit = d / r;
-      e.magnetic_force_N = kernel_.coupling(r, a[i], a[j]).force_on_i(unit, r, m[i], m[j]).dot(unit);
+      e.magnetic_force_N =
+          kernel_.coupling(r, a[i], a[j]).force_on_i(unit, r, m[i], m[j]).dot(unit);
     }
     e.stiffness_needed_N_m = std::max(e.magnetic_force_N, 0.0) /
                              (parameters_.overlap_fraction_threshold * (a[i] + a[j]));
     const double reduced = mass[i] * mass[j] / (mass[i] + mass[j]);
     const double damping_rate = parameters_.contact_damping_N_s_m / reduced;
-    const double rate = std::sqrt(e.stiffness_needed_N_m / reduced + damping_rate * damping_rate) +
-                        damping_rate;
+    const double rate =
+        std::sqrt(e.stiffness_needed_N_m / reduced + damping_rate * damping_rate) + damping_rate;
     e.time_step_needed_s = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
     return e;
   }

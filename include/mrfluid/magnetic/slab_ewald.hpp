@@ -112,7 +112,8 @@ class SlabEwald {
   /// that height (SlabEwaldTable reuses them across a layer of nodes).
   struct HeightFactors {
     double z_m = 0.0;
-    std::vector<std::array<double, 4>> g;  ///< per wave: g and its 1st to 3rd z-derivatives, times 1/(2 A k)
+    std::vector<std::array<double, 4>>
+        g;  ///< per wave: g and its 1st to 3rd z-derivatives, times 1/(2 A k)
   };
   [[nodiscard]] HeightFactors height_factors(double z) const {
     HeightFactors f;
@@ -170,8 +171,8 @@ class SlabEwald {
     add_reciprocal(d, factors, tensor, gradient != nullptr ? &g : nullptr);
     // k = 0: the smeared layer (slab demagnetization).
     const double z = d.z();
-    const double layer = std::exp(-alpha_ * alpha_ * z * z) * std::sqrt(constants::pi) * alpha_ /
-                         area_ * inv_4pi;
+    const double layer =
+        std::exp(-alpha_ * alpha_ * z * z) * std::sqrt(constants::pi) * alpha_ / area_ * inv_4pi;
     tensor(2, 2) += -4.0 * layer;
     if (gradient != nullptr) {
       g.component[9] += 8.0 * alpha_ * alpha_ * z * layer;
@@ -238,9 +239,9 @@ class SlabEwald {
     Mat3 t;
     remainder(d, t, nullptr);
     const double r_sq = d.squaredNorm();
-    if (r_sq > 0.0) add_radial_tensor(d, -0.5 / (r_sq * std::sqrt(r_sq)),
-                                      0.75 / (r_sq * r_sq * std::sqrt(r_sq)),
-                                      1.0 / (4.0 * constants::pi), t);
+    if (r_sq > 0.0)
+      add_radial_tensor(d, -0.5 / (r_sq * std::sqrt(r_sq)), 0.75 / (r_sq * r_sq * std::sqrt(r_sq)),
+                        1.0 / (4.0 * constants::pi), t);
     return t;
   }
 
@@ -261,10 +262,10 @@ class SlabEwald {
     const double inv_r = 1.0 / r, inv_r2 = inv_r * inv_r;
     const double b = e * inv_r2 * inv_r + gs * inv_r2;
     const double c = 3.0 * e * inv_r2 * inv_r2 * inv_r + (2.0 * a2 + 3.0 * inv_r2) * gs * inv_r2;
-    const double dd = 15.0 * e * inv_r2 * inv_r2 * inv_r2 * inv_r +
-                      (15.0 * inv_r2 * inv_r2 * inv_r2 + 10.0 * a2 * inv_r2 * inv_r2 +
-                       4.0 * a2 * a2 * inv_r2) *
-                          gs;
+    const double dd =
+        15.0 * e * inv_r2 * inv_r2 * inv_r2 * inv_r +
+        (15.0 * inv_r2 * inv_r2 * inv_r2 + 10.0 * a2 * inv_r2 * inv_r2 + 4.0 * a2 * a2 * inv_r2) *
+            gs;
     return Radial{-0.5 * b, 0.25 * c, -0.125 * dd};
   }
 

@@ -16,7 +16,10 @@
 /// R is evaluated from a trilinear table (slab_ewald_table.hpp, built once per lattice in
 /// `prepare`) or, with `table_cells_per_period = 0`, by the direct Ewald sum for every pair (the
 /// slow reference). For N <= `dense_max_particles`, `prepare` assembles G once per evaluation
-/// and `apply` is a dense symmetric product (72 N^2 bytes); above, `apply` recomputes every pair.
+/// (72 N^2 bytes) together with grad R of every pair (40 N^2 bytes), `apply` is a dense symmetric
+/// product and the force pass contracts the stored gradients; above, every call recomputes every
+/// pair. Pairs are visited in order of height (table locality). N = 362: 8.6 ms per whole
+/// field evaluation against 6.2 ms for IsolatedSum.
 /// Measured error and cost: docs/long_range_report.md.
 ///
 /// Parameters: tolerance eps of the Ewald sum [-] in [1e-15, 1e-3] (default 1e-12);
@@ -39,6 +42,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -50,9 +54,9 @@
 namespace mrfluid::magnetic {
 
 struct SlabEwaldParameters {
-  double tolerance = 1e-12;            ///< relative truncation of the Ewald sums, [1e-15, 1e-3]
-  Index table_cells_per_period = 64;   ///< 0: direct Ewald sum per pair; else >= 2
-  Index dense_max_particles = 1000;    ///< largest N for which G is cached densely
+  double tolerance = 1e-12;           ///< relative truncation of the Ewald sums, [1e-15, 1e-3]
+  Index table_cells_per_period = 64;  ///< 0: direct Ewald sum per pair; else >= 2
+  Index dense_max_particles = 1000;   ///< largest N for which G is cached densely
 
   void validate() const {
     require_in_range("SlabEwaldParameters::tolerance", tolerance, 1e-15, 1e-3);
@@ -90,17 +94,32 @@ class SlabEwaldSum {
           Severity::error);
       return;
     }
-    ensure_lattice(domain);
+    try {
+      ensure_lattice(domain);
+    } catch (const InvalidArgument&) {  // a period ratio the Ewald sum does not cover
+      valid_ = false;
+      ctx.flag("SlabEwaldSum: the cell's period ratio L_x / L_y is outside about 1/5 ... 5", -1, -1,
+               domain.length().x() / domain.length().y(), Severity::error);
+      return;
+    }
     const Index n = particles.size();
     scratch_.resize(n);
+    period_x_ = domain.length().x();
+    period_y_ = domain.length().y();
+    inverse_period_x_ = 1.0 / period_x_;
+    inverse_period_y_ = 1.0 / period_y_;
+    order_.resize(n);
+    for (Index i = 0; i < n; ++i) order_[i] = i;
+    const auto z = particles.position();
+    std::sort(order_.begin(), order_.end(), [&](Index u, Index v) { return z[u].z() < z[v].z(); });
     if (n <= parameters_.dense_max_particles) {
-      build(particles, domain, dense_);
+      build(particles, dense_, &pair_gradient_);
       dense_valid_ = true;
     }
   }
 
-  void apply(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
-             std::span<Vec3> field_A_m) const noexcept {
+  void apply(const Particles& particles, const Domain& /*domain*/,
+             std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
     const Index n = particles.size();
     if (!valid_ || !lattice_) {
       for (Index i = 0; i < n; ++i) field_A_m[i].setZero();
@@ -119,7 +138,7 @@ class SlabEwaldSum {
     for (Index i = 0; i < n; ++i) {
       Vec3 field_i = Vec3::Zero();
       for (Index j = i + 1; j < n; ++j) {
-        const Mat3 t = pair_tensor(domain.minimum_image(x[j] - x[i]), a[i], a[j]);
+        const Mat3 t = pair_tensor(separation(x[i], x[j]), a[i], a[j]);
         field_i += t * moment_A_m2[j];
         field_A_m[j] += t * moment_A_m2[i];
       }
@@ -127,7 +146,7 @@ class SlabEwaldSum {
     }
   }
 
-  void assemble(const Particles& particles, const Domain& domain, Eigen::MatrixXd& g) const {
+  void assemble(const Particles& particles, const Domain& /*domain*/, Eigen::MatrixXd& g) const {
     if (dense_valid_) {
       g = dense_;
       g.template triangularView<Eigen::StrictlyUpper>() = dense_.transpose();
@@ -138,11 +157,11 @@ class SlabEwaldSum {
       g.setZero(size, size);
       return;
     }
-    build(particles, domain, g);
+    build(particles, g);
     g.template triangularView<Eigen::StrictlyUpper>() = g.transpose();
   }
 
-  double add_forces(const Particles& particles, const Domain& domain,
+  double add_forces(const Particles& particles, const Domain& /*domain*/,
                     std::span<const Vec3> moment_A_m2, std::span<Vec3> force_N,
                     const StepContext& ctx) const noexcept {
     if (!valid_ || !lattice_) return 0.0;
@@ -151,14 +170,19 @@ class SlabEwaldSum {
     const auto id = particles.id();
     const Index n = particles.size();
     double energy_J = 0.0;
-    for (Index i = 0; i < n; ++i) {
+    // Pairs visited in order of height (as `build` stored their gradients).
+    std::size_t pair = 0;
+    for (Index oi = 0; oi < n; ++oi) {
+      const Index i = order_[oi];
       Vec3 force_i = Vec3::Zero();
       const Vec3& mi = moment_A_m2[i];
       if (!dense_valid_) energy_J -= 0.5 * constants::mu0 * mi.dot(lattice_->self * mi);
-      for (Index j = i + 1; j < n; ++j) {
+      for (Index oj = oi + 1; oj < n; ++oj) {
+        const Index j = order_[oj];
         const Vec3& mj = moment_A_m2[j];
-        const Vec3 d = domain.minimum_image(x[j] - x[i]);
+        const Vec3 d = separation(x[i], x[j]);
         const double r = d.norm();
+        const std::size_t this_pair = pair++;
         if (r == 0.0) {
           if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
             ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j], 0.0,
@@ -168,13 +192,15 @@ class SlabEwaldSum {
         }
         const Vec3 unit = d / r;
         const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
-        Mat3 smooth_t;
-        TensorGradient smooth_g;
-        smooth(-d, smooth_t, &smooth_g);
-        const Vec3 f = c.force_on_i(unit, r, mi, mj) + smooth_g.force_on_i(mi, mj);
+        // D is odd: the gradient at x_i - x_j = -d is -D(d).
+        const TensorGradient smooth_g =
+            dense_valid_ ? pair_gradient_[this_pair] : smooth_gradient(d);
+        const Vec3 f = c.force_on_i(unit, r, mi, mj) - smooth_g.force_on_i(mi, mj);
         force_i += f;
         force_N[j] -= f;
         if (!dense_valid_) {
+          Mat3 smooth_t;
+          smooth(d, smooth_t, nullptr);
           energy_J += c.energy(unit, mi, mj) - constants::mu0 * mi.dot(smooth_t * mj);
         }
       }
@@ -195,14 +221,27 @@ class SlabEwaldSum {
   /// `prepare` on a slab domain.
   void smooth(const Vec3& d, Mat3& tensor, TensorGradient* gradient) const noexcept {
     if (lattice_->table) {
-      tensor = lattice_->table->tensor(d);
-      if (gradient != nullptr) *gradient = lattice_->table->gradient(d);
+      if (gradient != nullptr) {
+        lattice_->table->tensor_and_gradient(d, tensor, *gradient);
+      } else {
+        tensor = lattice_->table->tensor(d);
+      }
     } else {
       lattice_->ewald.remainder(d, tensor, gradient);
     }
   }
+  /// grad R(d) [1/m^4] at a minimum-image separation d (valid after `prepare`).
+  [[nodiscard]] TensorGradient smooth_gradient(const Vec3& d) const noexcept {
+    if (lattice_->table) return lattice_->table->gradient(d);
+    Mat3 t;
+    TensorGradient g;
+    lattice_->ewald.remainder(d, t, &g);
+    return g;
+  }
   /// G_ii = sum'_n T(n) [1/m^3] (valid after `prepare`).
-  [[nodiscard]] Mat3 self_tensor() const noexcept { return lattice_ ? lattice_->self : Mat3::Zero(); }
+  [[nodiscard]] Mat3 self_tensor() const noexcept {
+    return lattice_ ? lattice_->self : Mat3::Zero();
+  }
 
  private:
   struct Lattice {
@@ -214,17 +253,25 @@ class SlabEwaldSum {
 
   void ensure_lattice(const Domain& domain) {
     const Vec3 l = domain.length();
-    if (lattice_ && lattice_->ewald.period_x_m() == l.x() && lattice_->ewald.period_y_m() == l.y() &&
-        lattice_->height_m >= l.z()) {
+    if (lattice_ && lattice_->ewald.period_x_m() == l.x() &&
+        lattice_->ewald.period_y_m() == l.y() && lattice_->height_m >= l.z()) {
       return;
     }
-    auto lattice = std::make_shared<Lattice>(Lattice{SlabEwald(l.x(), l.y(), parameters_.tolerance),
-                                                     std::nullopt, l.z(), Mat3::Zero()});
+    auto lattice = std::make_shared<Lattice>(
+        Lattice{SlabEwald(l.x(), l.y(), parameters_.tolerance), std::nullopt, l.z(), Mat3::Zero()});
     if (parameters_.table_cells_per_period > 0) {
       lattice->table.emplace(lattice->ewald, l.z(), parameters_.table_cells_per_period);
     }
     lattice->ewald.remainder(Vec3::Zero(), lattice->self, nullptr);
     lattice_ = std::move(lattice);
+  }
+
+  /// The minimum image of x_j - x_i on the two periodic axes.
+  [[nodiscard]] Vec3 separation(const Vec3& xi, const Vec3& xj) const noexcept {
+    Vec3 d = xj - xi;
+    d.x() -= period_x_ * std::nearbyint(d.x() * inverse_period_x_);
+    d.y() -= period_y_ * std::nearbyint(d.y() * inverse_period_y_);
+    return d;
   }
 
   [[nodiscard]] Mat3 pair_tensor(const Vec3& d, double radius_i, double radius_j) const noexcept {
@@ -236,18 +283,35 @@ class SlabEwaldSum {
   }
 
   /// The lower triangle (and diagonal blocks) of G.
-  void build(const Particles& particles, const Domain& domain, Eigen::MatrixXd& g) const {
+  /// The lower triangle (and diagonal blocks) of G; with `gradients`, also grad R of every pair
+  /// in the order the force pass visits them.
+  void build(const Particles& particles, Eigen::MatrixXd& g,
+             std::vector<TensorGradient>* gradients = nullptr) const {
     const auto x = particles.position();
     const auto a = particles.radius();
     const Index n = particles.size();
     const auto size = static_cast<Eigen::Index>(3 * n);
     g.resize(size, size);
-    for (Index j = 0; j < n; ++j) {
-      const auto bj = static_cast<Eigen::Index>(3 * j);
-      g.template block<3, 3>(bj, bj) = lattice_->self;
-      for (Index i = j + 1; i < n; ++i) {
-        const auto bi = static_cast<Eigen::Index>(3 * i);
-        g.template block<3, 3>(bi, bj) = pair_tensor(domain.minimum_image(x[j] - x[i]), a[i], a[j]);
+    if (gradients != nullptr) gradients->resize(n * (n - 1) / 2 + 1);
+    std::size_t pair = 0;
+    for (Index oi = 0; oi < n; ++oi) {
+      const Index i = order_[oi];
+      const auto bi = static_cast<Eigen::Index>(3 * i);
+      g.template block<3, 3>(bi, bi) = lattice_->self;
+      for (Index oj = oi + 1; oj < n; ++oj) {
+        const Index j = order_[oj];
+        const auto lo = static_cast<Eigen::Index>(3 * std::min(i, j));
+        const auto hi = static_cast<Eigen::Index>(3 * std::max(i, j));
+        const Vec3 d = separation(x[i], x[j]);
+        Mat3 t;
+        if (gradients != nullptr) {
+          smooth(d, t, &(*gradients)[pair++]);
+        } else {
+          smooth(d, t, nullptr);
+        }
+        const double r = d.norm();
+        if (r > 0.0) t += kernel_.coupling(r, a[i], a[j]).tensor(d / r);
+        g.template block<3, 3>(hi, lo) = t;
       }
     }
   }
@@ -257,6 +321,9 @@ class SlabEwaldSum {
   std::shared_ptr<const Lattice> lattice_;
   Eigen::MatrixXd dense_;
   mutable std::vector<Vec3> scratch_;
+  std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
+  std::vector<TensorGradient> pair_gradient_;  ///< grad R per pair (dense mode)
+  double period_x_ = 1.0, period_y_ = 1.0, inverse_period_x_ = 1.0, inverse_period_y_ = 1.0;
   bool valid_ = false;
   bool dense_valid_ = false;
 };

@@ -75,9 +75,27 @@ class SlabEwaldTable {
   [[nodiscard]] double max_height_m() const noexcept { return extent_[2]; }
   [[nodiscard]] std::size_t node_count() const noexcept { return tensor_.size() / 6; }
 
+  /// Both at once (one cell search).
+  void tensor_and_gradient(const Vec3& d, Mat3& t, TensorGradient& g) const noexcept {
+    const Cell c = locate(d);
+    t = tensor(c);
+    g = gradient(c);
+  }
   /// R(d) [1/m^3] for a minimum-image separation d (|d_z| beyond the table is clamped).
-  [[nodiscard]] Mat3 tensor(const Vec3& d) const noexcept {
-    Cell c = locate(d);
+  [[nodiscard]] Mat3 tensor(const Vec3& d) const noexcept { return tensor(locate(d)); }
+  /// The gradient D_abc = d_c R_ab [1/m^4] at a minimum-image separation d.
+  [[nodiscard]] TensorGradient gradient(const Vec3& d) const noexcept {
+    return gradient(locate(d));
+  }
+
+ private:
+  struct Cell {
+    std::size_t node = 0;
+    std::array<double, 3> fraction{};
+    std::array<double, 3> sign{};
+  };
+
+  [[nodiscard]] Mat3 tensor(const Cell& c) const noexcept {
     std::array<double, 6> v{};
     interpolate<6>(tensor_, c, v);
     const double sxy = c.sign[0] * c.sign[1], sxz = c.sign[0] * c.sign[2];
@@ -87,9 +105,7 @@ class SlabEwaldTable {
     return t;
   }
 
-  /// The gradient D_abc = d_c R_ab [1/m^4] at a minimum-image separation d.
-  [[nodiscard]] TensorGradient gradient(const Vec3& d) const noexcept {
-    Cell c = locate(d);
+  [[nodiscard]] TensorGradient gradient(const Cell& c) const noexcept {
     TensorGradient g;
     interpolate<10>(gradient_, c, g.component);
     const double sx = c.sign[0], sy = c.sign[1], sz = c.sign[2];
@@ -98,13 +114,6 @@ class SlabEwaldTable {
     for (std::size_t k = 0; k < 10; ++k) g.component[k] *= parity[k];
     return g;
   }
-
- private:
-  struct Cell {
-    std::size_t node = 0;
-    std::array<double, 3> fraction{};
-    std::array<double, 3> sign{};
-  };
 
   [[nodiscard]] Cell locate(const Vec3& d) const noexcept {
     Cell c;
@@ -125,10 +134,14 @@ class SlabEwaldTable {
   void interpolate(const std::vector<double>& values, const Cell& c,
                    std::array<double, K>& out) const noexcept {
     const double fx = c.fraction[0], fy = c.fraction[1], fz = c.fraction[2];
-    const std::array<double, 8> weight{
-        (1 - fx) * (1 - fy) * (1 - fz), fx * (1 - fy) * (1 - fz), (1 - fx) * fy * (1 - fz),
-        fx * fy * (1 - fz),             (1 - fx) * (1 - fy) * fz, fx * (1 - fy) * fz,
-        (1 - fx) * fy * fz,             fx * fy * fz};
+    const std::array<double, 8> weight{(1 - fx) * (1 - fy) * (1 - fz),
+                                       fx * (1 - fy) * (1 - fz),
+                                       (1 - fx) * fy * (1 - fz),
+                                       fx * fy * (1 - fz),
+                                       (1 - fx) * (1 - fy) * fz,
+                                       fx * (1 - fy) * fz,
+                                       (1 - fx) * fy * fz,
+                                       fx * fy * fz};
     const std::array<std::size_t, 8> node{c.node,
                                           c.node + 1,
                                           c.node + stride_y_,

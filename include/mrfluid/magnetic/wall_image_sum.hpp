@@ -108,9 +108,10 @@ class WallImageSum {
     hi_ = std::isnan(parameters_.upper_wall_z_m) ? domain.hi().z() : parameters_.upper_wall_z_m;
     valid_ = hi_ > lo_ && !domain.periodic(axis::z);
     if (!valid_) {
-      ctx.flag("WallImageSum needs a domain bounded in z and upper_wall_z_m > lower_wall_z_m; "
-               "gap [m]",
-               -1, -1, hi_ - lo_, Severity::error);
+      ctx.flag(
+          "WallImageSum needs a domain bounded in z and upper_wall_z_m > lower_wall_z_m; "
+          "gap [m]",
+          -1, -1, hi_ - lo_, Severity::error);
       return;
     }
     if (periodic_) {
@@ -175,8 +176,9 @@ class WallImageSum {
                     std::span<const Vec3> moment_A_m2, std::span<Vec3> force_N,
                     const StepContext& ctx) const noexcept {
     if (!valid_) return 0.0;
-    double energy_J = periodic_ ? slab_.add_forces(particles, domain, moment_A_m2, force_N, ctx)
-                                : isolated_.add_forces(particles, domain, moment_A_m2, force_N, ctx);
+    double energy_J = periodic_
+                          ? slab_.add_forces(particles, domain, moment_A_m2, force_N, ctx)
+                          : isolated_.add_forces(particles, domain, moment_A_m2, force_N, ctx);
     const auto x = particles.position();
     const Index n = particles.size();
     for (Index i = 0; i < n; ++i) {
@@ -223,8 +225,7 @@ class WallImageSum {
     const double k = parameters_.image_strength();
     const double h = hi_ - lo_;
     const double tol = parameters_.tolerance;
-    uniform_coupling_ =
-        parameters_.fixed_gap_potential && periodic_ ? 1.0 / (area_ * h) : 0.0;
+    uniform_coupling_ = parameters_.fixed_gap_potential && periodic_ ? 1.0 / (area_ * h) : 0.0;
     if (!(k > 0.0)) return;
     // Highest order: K^p < tol; laterally isolated also K^p / p^3 < tol; periodic: layers
     // farther than L ln(1/tol) / (2 pi) (+ the gap) carry an exponentially small field.
@@ -232,8 +233,9 @@ class WallImageSum {
     if (k < 1.0) p_max = std::min(p_max, static_cast<int>(std::ceil(std::log(tol) / std::log(k))));
     if (periodic_) {
       const double l = std::min(domain.length().x(), domain.length().y());
-      p_max = std::min(p_max, static_cast<int>(std::ceil(l * std::log(1.0 / tol) /
-                                                         (2.0 * constants::pi * h))) + 2);
+      p_max = std::min(
+          p_max,
+          static_cast<int>(std::ceil(l * std::log(1.0 / tol) / (2.0 * constants::pi * h))) + 2);
     } else {
       p_max = std::min(p_max, static_cast<int>(std::ceil(std::cbrt(1.0 / tol))) + 1);
     }
@@ -252,8 +254,8 @@ class WallImageSum {
 
   /// The tensor (and gradient) of one image layer of j seen at x_i: point dipole, laterally
   /// periodic when the domain is.
-  void image_tensor(const Domain& domain, const Vec3& xi, const Vec3& xj, const Image& img,
-                    Mat3& t, TensorGradient* g) const noexcept {
+  void image_tensor(const Domain& domain, const Vec3& xi, const Vec3& xj, const Image& img, Mat3& t,
+                    TensorGradient* g) const noexcept {
     Vec3 d = xi - Vec3(xj.x(), xj.y(), img.height(xj.z()));
     if (d.squaredNorm() == 0.0) {  // a centre on a wall: no image interaction
       t.setZero();
@@ -306,8 +308,8 @@ class WallImageSum {
           block += image_tensor(domain, x[i], x[j], img) * map.asDiagonal();
         }
         block(2, 2) += uniform_coupling_;
-        g.template block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * j)) +=
-            block;
+        g.template block<3, 3>(static_cast<Eigen::Index>(3 * i),
+                               static_cast<Eigen::Index>(3 * j)) += block;
       }
     }
   }
