@@ -7,12 +7,17 @@
 #include "dipole_test_support.hpp"
 
 #include <doctest/doctest.h>
+#include <mrfluid/contact/linear_spring_dashpot.hpp>
+#include <mrfluid/integrate/forces.hpp>
+#include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/integrate/velocity_verlet.hpp>
 #include <mrfluid/magnetic/field_source.hpp>
 #include <mrfluid/magnetic/isolated_sum.hpp>
 #include <mrfluid/magnetic/linear_magnetization.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/slab_ewald_sum.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
+#include <mrfluid/neighbour/all_pairs.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -110,4 +115,43 @@ TEST_CASE(
   MESSAGE("slab sum, collapsed clusters: smallest eigenvalue / (1 - beta) >= "
           << worst_low << ", condition number x (1 - beta) <= " << worst_cond);
   CHECK(worst_cond < 1.0);
+}
+
+TEST_CASE("End to end: a pair drifting across the periodic face moves as one away from it") {
+  using Model =
+      MutualDipoles<UniformField, LinearMagnetization, SlabEwaldSum<VolumeAveragedDipole>>;
+  using Physics = Forces<contact::LinearSpringDashpot, Model>;
+  const contact::LinearSpringDashpot spring({.normal_stiffness_N_m = 3.0,
+                                             .normal_damping_N_s_m = 1e-6,
+                                             .tangential_stiffness_N_m = 3.0,
+                                             .tangential_damping_N_s_m = 1e-6,
+                                             .friction_coefficient = 0.5});
+  auto run = [&](double x0) {
+    Particles p;
+    for (double z : {0.4 * kL, 0.4 * kL + 2.4 * kA}) {
+      p.add({.position_m = Vec3(x0, 0.3 * kL, z),
+             .velocity_m_s = Vec3(0.1, 0.02, 0.0),
+             .radius_m = kA,
+             .density_kg_m3 = 7870.0,
+             .relative_permeability = 3000.0});
+    }
+    Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
+        p, kSlab, Physics{spring, Model{UniformField(Vec3(0, 0, 9.34e4))}},
+        SimulationOptions{.time_step_s = 2e-8}};
+    sim.run(2000);
+    return sim;
+  };
+  const auto inside = run(0.5 * kL);
+  const auto across = run(kL - 1e-6);  // crosses x = L after 10 us of the 40 us
+  const auto& a = inside.particles();
+  const auto& b = across.particles();
+  const Vec3 sep_a = kSlab.minimum_image(a.position()[1] - a.position()[0]);
+  const Vec3 sep_b = kSlab.minimum_image(b.position()[1] - b.position()[0]);
+  MESSAGE("separation after 40 us: " << sep_a.transpose() << " (inside), " << sep_b.transpose()
+                                     << " (across the face)");
+  CHECK(sep_a.z() < 2 * kA);  // they met and touch
+  CHECK((sep_b - sep_a).norm() < 1e-9 * sep_a.norm());
+  CHECK(b.position()[0].x() < 0.1 * kL);  // wrapped
+  CHECK(b.image()[0].x() == 1);
+  CHECK((b.velocity()[0] - a.velocity()[0]).norm() < 1e-9 * a.velocity()[0].norm());
 }
