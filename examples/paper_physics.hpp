@@ -117,7 +117,8 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                         magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = c.max_overlap_warning,
                                                             .stop_on_runaway = c.stop_on_runaway,
                                                             .check_every_steps = 10,
-                                                            .contact_damping_N_s_m = Config::damping_N_s_m}}};
+                                                            .contact_damping_N_s_m = Config::damping_N_s_m,
+                                                            .contact_stiffness_N_m = c.contact_stiffness_N_m}}};
 
   Particles particles = paper_particles(box, c.seed);
   SimulationOptions options{.time_step_s = c.time_step_s,

@@ -200,11 +200,11 @@ int run(Scene scene, const Config& c, Flow flow) {
   std::printf("%s: %llu steps in %.1f s (%.1f us/step); largest overlap %.1f%% of a diameter; %llu warnings\n",
               name(scene), static_cast<unsigned long long>(steps), wall, 1e6 * wall / static_cast<double>(steps),
               100.0 * worst_overlap, static_cast<unsigned long long>(warnings));
-  // Under a load that does not change much with the overlap, a linear spring's overlap scales as
-  // 1/k: the stiffness that holds the worst overlap at the threshold, and the dt it then needs.
+  // The detector's stiffness holds the worst overlap at the threshold under its current load; the
+  // allowed time step scales as 1/sqrt(k) (the Simulation's safety factor included).
   const auto& event = sim.forces().template get<6>().last_event();
   if (event.overlap_fraction > c.max_overlap_warning) {
-    const double k_needed = c.contact_stiffness_N_m * event.overlap_fraction / c.max_overlap_warning;
+    const double k_needed = event.stiffness_needed_N_m;
     std::printf("runaway overlap: %.1f%% of a diameter (particles %lld, %lld at t = %.3g s, local field %.3g A/m); "
                 "to hold overlaps at %.0f%% use --contact-stiffness %.3g (N/m) --time-step %.3g (s)\n",
                 100.0 * event.overlap_fraction, static_cast<long long>(event.id_i), static_cast<long long>(event.id_j),

@@ -303,3 +303,24 @@ TEST_CASE(
   sim.run(500);
   CHECK(warnings.size() == count);
 }
+
+TEST_CASE("runaway detector: with the contact stiffness known, a bond loaded beyond its own attraction") {
+  // Two spheres pressed together by an outside load (a chain above and below, say) in a weak
+  // field: the pair's own attraction is small, the spring carries k delta. The needed stiffness
+  // scales the current one by overlap / threshold.
+  using namespace mrfluid;
+  Particles p;
+  const double a = 5e-6, k = 3.0, delta = 0.2 * 2 * a;
+  p.add({.position_m = Vec3(5e-5, 5e-5, 4e-5), .radius_m = a, .density_kg_m3 = 7870, .relative_permeability = 3000});
+  p.add({.position_m = Vec3(5e-5, 5e-5, 4e-5 + 2 * a - delta), .radius_m = a, .density_kg_m3 = 7870,
+         .relative_permeability = 3000});
+  const Domain box{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
+  magnetic::RunawayOverlapDetector<> detector{{.overlap_fraction_threshold = 0.1, .contact_stiffness_N_m = k}};
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 1e-7, 1, &box, &flags};
+  detector.end_step(p, ctx);  // no moments: the magnetic attraction is zero
+  const auto& e = detector.last_event();
+  CHECK(e.magnetic_force_N == 0.0);
+  CHECK(e.stiffness_needed_N_m == doctest::Approx(k * 0.2 / 0.1).epsilon(1e-12));
+  CHECK(flags.size() == 5);
+}

@@ -23,7 +23,9 @@
 ///     moments; the direct pair force, a lower bound of the load on a bond inside a chain, which
 ///     is about zeta(3) = 1.2 times larger);
 ///   - the contact stiffness that would hold that force at the threshold,
-///     k_needed = F / (threshold (R_i + R_j)) [N/m];
+///     k_needed = max(F, k delta) / (threshold (R_i + R_j)) [N/m], where k delta (the load the
+///     current spring carries at a quasi-static balance, e.g. a bond inside a chain) counts when
+///     the parameter contact_stiffness_N_m = k is given;
 ///   - the time step the contact stability estimate then requires for the pair's reduced mass
 ///     m* (and the contact's damping c, parameter): dt = 2 / (sqrt(k_needed/m* + (c/m*)^2) + c/m*)
 ///     [s] (the estimate of contact::spring_dashpot_time_step_s with the resolved timing).
@@ -76,6 +78,10 @@ struct RunawayOverlapParameters {
   std::uint64_t check_every_steps = 1;      ///< >= 1
   double repeat_factor = 1.25;              ///< > 1: warn again once the fraction grew by this
   double contact_damping_N_s_m = 0.0;       ///< c >= 0 [N s/m], for the time-step estimate
+  /// k >= 0 [N/m] of the contact law now in use, 0 if unknown. Inside a chain the load on a bond
+  /// exceeds the pair's own attraction; at a quasi-static balance it is k delta, so with k known
+  /// the needed stiffness uses the larger of the two loads.
+  double contact_stiffness_N_m = 0.0;
 
   void validate() const {
     require_in_range("RunawayOverlapParameters::overlap_fraction_threshold",
@@ -85,6 +91,8 @@ struct RunawayOverlapParameters {
     }
     require_in_range("RunawayOverlapParameters::repeat_factor", repeat_factor, 1.0 + 1e-12, 1e300);
     require_in_range("RunawayOverlapParameters::contact_damping_N_s_m", contact_damping_N_s_m, 0.0,
+                     1e300);
+    require_in_range("RunawayOverlapParameters::contact_stiffness_N_m", contact_stiffness_N_m, 0.0,
                      1e300);
   }
 };
@@ -205,7 +213,8 @@ class RunawayOverlapDetector {
       e.magnetic_force_N =
           kernel_.coupling(r, a[i], a[j]).force_on_i(unit, r, m[i], m[j]).dot(unit);
     }
-    e.stiffness_needed_N_m = std::max(e.magnetic_force_N, 0.0) /
+    const double spring_load_N = parameters_.contact_stiffness_N_m * e.overlap_m;
+    e.stiffness_needed_N_m = std::max({e.magnetic_force_N, spring_load_N, 0.0}) /
                              (parameters_.overlap_fraction_threshold * (a[i] + a[j]));
     const double reduced = mass[i] * mass[j] / (mass[i] + mass[j]);
     const double damping_rate = parameters_.contact_damping_N_s_m / reduced;
