@@ -11,6 +11,7 @@
 #include <mrfluid/analysis/stress.hpp>
 #include <mrfluid/core/constants.hpp>
 #include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/magnetic/dipole.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 
 #include <cmath>
@@ -99,6 +100,41 @@ TEST_CASE("a pair force written as two body forces gives the pair virial; the bo
   CHECK(only_entry(shift, 0, 2, 3e-6 * 3e-5 / volume_m3, 1e-9));
   CHECK_THROWS_AS((void)an::body_force_virial_stress_Pa(p, std::vector<Vec3>{f}, c, volume_m3),
                   mrfluid::InvalidArgument);
+}
+
+TEST_CASE("slab: per-particle totals of image-summed pair forces give the pair virial's z columns") {
+  // Periodic in x and y: every lateral image of j sits at the same height, so a force summed over
+  // images carries one z separation, and the body form -(1/V) sum_i F_i (x_i - x_ref)^T of the
+  // per-particle totals equals the image-by-image pair virial in its columns b = z (xz, yz, zz),
+  // for any x_ref. Columns along periodic axes differ (they need each image's own separation).
+  const auto p = spheres({Vec3(1e-5, 2e-5, 1.5e-5), Vec3(8e-5, 3e-5, 4e-5), Vec3(4e-5, 9e-5, 7e-5),
+                          Vec3(6e-5, 5e-5, 2.5e-5), Vec3(2e-5, 7e-5, 8.5e-5)});
+  const std::vector<Vec3> moment{Vec3(1e-12, 0, 3e-12), Vec3(0, 2e-12, 2e-12), Vec3(-1e-12, 1e-12, 4e-12),
+                                 Vec3(0, 0, 3e-12), Vec3(2e-12, -1e-12, 1e-12)};
+  const auto box = paper_box();
+  const auto x = p.position();
+  std::vector<an::ImagePairForceRecord> records;
+  std::vector<Vec3> total(p.size(), Vec3::Zero());
+  for (Index i = 0; i < p.size(); ++i) {
+    for (Index j = i; j < p.size(); ++j) {
+      for (int nx = -3; nx <= 3; ++nx) {
+        for (int ny = -3; ny <= 3; ++ny) {
+          if (i == j && nx == 0 && ny == 0) continue;
+          const Vec3 r = x[j] + Vec3(nx * box_m, ny * box_m, 0.0) - x[i];
+          const Vec3 f = mrfluid::magnetic::dipole_pair_force(r, moment[i], moment[j]);
+          records.push_back({i, j, r, f});
+          total[i] += f;
+          total[j] -= f;
+        }
+      }
+    }
+  }
+  const Mat3 pair = an::pair_virial_stress_Pa(p, box, records, volume_m3);
+  for (const Vec3& reference : {Vec3(0, 0, 0), Vec3(5e-5, 5e-5, 5e-5), Vec3(-3e-4, 1e-4, 2e-4)}) {
+    const Mat3 body = an::body_force_virial_stress_Pa(p, total, reference, volume_m3);
+    for (int a = 0; a < 3; ++a) CHECK(std::abs(body(a, 2) - pair(a, 2)) < 1e-10 * pair.norm());
+  }
+  CHECK(std::abs(pair(0, 2)) > 0.0);
 }
 
 TEST_CASE("kinetic stress: -(1/V) sum m v'v' relative to the local fluid velocity") {

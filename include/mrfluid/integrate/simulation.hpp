@@ -110,6 +110,10 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     return drag_.empty() ? LinearDrag{} : drag_[i];
   }
 
+  /// The held forces of the slow field policies (Slow<P>) by particle index [N], as applied at
+  /// the last evaluation; empty when the set has none.
+  [[nodiscard]] std::span<const Vec3> slow_field_force_N() const noexcept { return slow_force_; }
+
   /// The energy ledger now (kinetic energy measured on call).
   [[nodiscard]] const EnergyLedger& energy() const noexcept {
     measure_kinetic_energy(particles_, ledger_);
