@@ -25,6 +25,24 @@ target_include_directories(mrfluid INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# OpenMP for the parallel force, field and solve loops (core/parallel.hpp; docs/parallel.md). An
+# INTERFACE dependency: consumers compile the headers with -fopenmp too (and the installed
+# package finds OpenMP again). Without it the same code compiles serially.
+find_package(OpenMP COMPONENTS CXX QUIET)
+if(OpenMP_CXX_FOUND)
+  set(mrfluid_openmp_default ON)
+else()
+  set(mrfluid_openmp_default OFF)
+endif()
+option(MRFLUID_USE_OPENMP "Run mrfluid's loops on OpenMP threads" ${mrfluid_openmp_default})
+if(MRFLUID_USE_OPENMP)
+  if(NOT OpenMP_CXX_FOUND)
+    message(FATAL_ERROR "MRFLUID_USE_OPENMP is ON but OpenMP for C++ was not found")
+  endif()
+  target_link_libraries(mrfluid INTERFACE OpenMP::OpenMP_CXX)
+endif()
+message(STATUS "mrfluid: OpenMP ${MRFLUID_USE_OPENMP}")
+
 if(MRFLUID_INSTALL)
   include(cmake/install.cmake)
 endif()

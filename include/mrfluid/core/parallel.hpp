@@ -1,0 +1,121 @@
+#pragma once
+/// \file parallel.hpp
+/// OpenMP, guarded: the library's parallel loops use these and nothing else from OpenMP, so that a
+/// build without OpenMP (no -fopenmp) compiles the same code serially and warning-free (no
+/// -Wunknown-pragmas under -Wall).
+///
+///   MRFLUID_OMP(parallel for schedule(static))   // `#pragma omp parallel for schedule(static)`
+///   for (std::ptrdiff_t i = 0; i < n; ++i) ...   // under _OPENMP, nothing otherwise
+///
+/// Determinism (docs/parallel.md): every parallel loop of the library uses a static schedule or
+/// writes each result from exactly one iteration, and sums over threads are reduced in thread
+/// order (ThreadBuffers), never by atomics in run-time order; so a run repeats bit for bit for a
+/// fixed thread count.
+///
+/// The thread count is OpenMP's (OMP_NUM_THREADS, omp_set_num_threads, set_thread_count below).
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#define MRFLUID_OMP_STRINGIFY(...) #__VA_ARGS__
+#define MRFLUID_OMP(...) _Pragma(MRFLUID_OMP_STRINGIFY(omp __VA_ARGS__))
+#else
+#define MRFLUID_OMP(...)
+#endif
+
+namespace mrfluid::parallel {
+
+/// True when the library was compiled with OpenMP.
+[[nodiscard]] constexpr bool enabled() noexcept {
+#if defined(_OPENMP)
+  return true;
+#else
+  return false;
+#endif
+}
+
+/// The number of threads a parallel region started now would use (1 without OpenMP).
+[[nodiscard]] inline int max_threads() noexcept {
+#if defined(_OPENMP)
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+/// Inside a parallel region: the number of its threads and this thread's number (1 and 0 outside
+/// one, and without OpenMP).
+[[nodiscard]] inline int thread_count() noexcept {
+#if defined(_OPENMP)
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+[[nodiscard]] inline int thread_id() noexcept {
+#if defined(_OPENMP)
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+/// Sets the number of threads of later parallel regions (n >= 1; ignored without OpenMP).
+inline void set_thread_count(int n) noexcept {
+#if defined(_OPENMP)
+  omp_set_num_threads(std::max(1, n));
+#else
+  static_cast<void>(n);
+#endif
+}
+
+/// The [begin, end) share of `count` items that thread `thread` of `threads` takes under a static
+/// schedule in contiguous blocks (the first count % threads threads take one more).
+struct Range {
+  std::size_t begin = 0;
+  std::size_t end = 0;
+};
+[[nodiscard]] constexpr Range block_of(std::size_t count, int thread, int threads) noexcept {
+  const auto t = static_cast<std::size_t>(thread);
+  const auto nt = static_cast<std::size_t>(std::max(1, threads));
+  const std::size_t base = count / nt, extra = count % nt;
+  const std::size_t begin = t * base + std::min(t, extra);
+  return Range{begin, begin + base + (t < extra ? 1 : 0)};
+}
+
+/// One buffer of `size` values per thread, for scatter sums (forces of pairs) that are reduced
+/// afterwards in thread order, so that the total does not depend on which thread ran first.
+/// Thread 0 may write straight into the destination instead (see `reduce_into`).
+template <class T>
+class ThreadBuffers {
+ public:
+  /// Sizes `threads` buffers of `size` values each and zeroes them (keeps the capacity).
+  void reset(int threads, std::size_t size, const T& zero) {
+    threads_ = std::max(1, threads);
+    size_ = size;
+    data_.assign(static_cast<std::size_t>(threads_) * size, zero);
+  }
+  [[nodiscard]] int threads() const noexcept { return threads_; }
+  [[nodiscard]] T* of(int thread) noexcept {
+    return data_.data() + static_cast<std::size_t>(thread) * size_;
+  }
+  /// destination[k] += buffer_0[k] + buffer_1[k] + ... in thread order, for k in [begin, end).
+  template <class Destination>
+  void reduce_into(Destination& destination, std::size_t begin, std::size_t end) const noexcept {
+    for (std::size_t k = begin; k < end; ++k) {
+      T sum = data_[k];
+      for (int t = 1; t < threads_; ++t) sum += data_[static_cast<std::size_t>(t) * size_ + k];
+      destination[k] += sum;
+    }
+  }
+
+ private:
+  std::vector<T> data_;
+  std::size_t size_ = 0;
+  int threads_ = 1;
+};
+
+}  // namespace mrfluid::parallel
