@@ -20,3 +20,13 @@ foreach(source ${report_sources})
   target_link_libraries(${name} PRIVATE mrfluid::mrfluid mrfluid_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 endforeach()
+
+# Peer comparisons (benchmarks/peers/): the scene writer and our matching runs; the peers
+# themselves (LAMMPS, LIGGGHTS) are run by benchmarks/peers/run_peers.sh, never by ctest.
+file(GLOB peer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/peers/*.cpp)
+foreach(source ${peer_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE mrfluid::mrfluid mrfluid_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+endforeach()

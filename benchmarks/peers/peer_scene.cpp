@@ -1,0 +1,145 @@
+// The paper scene for peer codes (LAMMPS, LIGGGHTS) and our matching runs, one core.
+//
+//   peer_scene data <file> [seed] [style]   writes the scene's particles (paper_physics.hpp's
+//                                           placement from the seed) as a LAMMPS data file;
+//                                           style = dipole (atom_style hybrid sphere dipole, the
+//                                           moments m_i = alpha H_ext(x_i) of the magnets at
+//                                           0.3 T, A m^2) or sphere (atom_style sphere / LIGGGHTS
+//                                           granular)
+//   peer_scene time <mode> [steps] [seed]   times our matching executable: prints
+//                                           "<mode> <us per step>"
+//
+// Modes (the same particles, Table 1 parameters, dt = 1e-7 s, Verlet list with a 0.5 um skin):
+//   contacts_still  linear spring-dashpot with history, friction 0.5, z walls, Stokes drag
+//   contacts_shear  the same with the upper wall at 0.1 m/s along x and the drag relative to the
+//                   Couette flow
+//   dipoles_cutoff  contacts_still + fixed induced point dipoles (no mutual solve), pairs within
+//                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
+//   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
+//                   every step: LAMMPS ewald/dipole or pppm/dipole with kspace_modify slab
+//   paper           the full paper scene (mutual dipoles, Schiller-Naumann + added mass +
+//                   rotational drag, K = 10)
+//   paper_k1        the full paper scene solved every step (K = 1)
+#include "paper_physics.hpp"
+
+#include <mrfluid/fluid/stokes_drag.hpp>
+#include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
+#include <mrfluid/magnetic/minimum_image_sum.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+namespace {
+
+using namespace mrfluid;
+using paper::Config;
+
+const Domain kBox{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
+constexpr double kSkin_m = 0.1 * Config::radius_m;
+constexpr double kPolarization_T = 0.3;
+
+contact::SpringDashpotParameters table1_law() {
+  return {.normal_stiffness_N_m = 3.0, .normal_damping_N_s_m = Config::damping_N_s_m,
+          .tangential_stiffness_N_m = 3.0, .tangential_damping_N_s_m = Config::damping_N_s_m,
+          .friction_coefficient = Config::friction};
+}
+const fluid::FluidProperties kOil{.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
+
+int write_data(const std::string& file, std::uint64_t seed, const std::string& style) {
+  const Particles p = paper::paper_particles(kBox, seed);
+  const auto magnets = magnetic::paper_magnets(kPolarization_T);
+  const magnetic::LinearMagnetization law;
+  std::ofstream out(file);
+  out.precision(17);
+  out << "mrfluid paper scene, seed " << seed << ", " << p.size() << " spheres (SI units)\n\n"
+      << p.size() << " atoms\n1 atom types\n\n"
+      << "0 " << Config::cell_m << " xlo xhi\n0 " << Config::cell_m << " ylo yhi\n0 " << Config::cell_m
+      << " zlo zhi\n\nAtoms # " << (style == "dipole" ? "hybrid" : "sphere") << "\n\n";
+  for (Index i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.position()[i];
+    const double d = 2 * p.radius()[i], rho = Config::particle_density_kg_m3;
+    if (style == "dipole") {
+      const Vec3 m = law.moment(p.radius()[i], p.relative_permeability()[i],
+                                magnetic::field_and_gradient(magnets, x).H_A_m);
+      // hybrid sphere dipole: id type x y z | diameter density | q mux muy muz
+      out << i + 1 << " 1 " << x.x() << ' ' << x.y() << ' ' << x.z() << ' ' << d << ' ' << rho << " 0 " << m.x()
+          << ' ' << m.y() << ' ' << m.z() << '\n';
+    } else {
+      out << i + 1 << " 1 " << d << ' ' << rho << ' ' << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
+    }
+  }
+  return out ? 0 : 1;
+}
+
+template <class Sim>
+double time_per_step_us(Sim& sim, std::uint64_t steps) {
+  sim.run(steps / 10);  // warm-up: caches, neighbour lists, first contacts
+  const auto start = std::chrono::steady_clock::now();
+  sim.run(steps);
+  return 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+         static_cast<double>(steps);
+}
+
+template <class Flow, class... Extra>
+double contacts(std::uint64_t steps, std::uint64_t seed, const Flow& flow, const Vec3& upper_wall, Extra... extra) {
+  using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::StokesDrag<Flow>, Extra...>;
+  Physics physics{contact::LinearSpringDashpot{table1_law()}, contact::PlaneWalls{table1_law(), kBox, Vec3::Zero(), upper_wall},
+                  fluid::StokesDrag<Flow>{kOil, flow}, std::move(extra)...};
+  Simulation<VelocityVerlet, neighbour::VerletList<>, Physics> sim{
+      paper::paper_particles(kBox, seed), kBox, std::move(physics), {.time_step_s = Config{}.time_step_s},
+      neighbour::VerletList<>{kSkin_m}};
+  return time_per_step_us(sim, steps);
+}
+
+template <class Sum>
+magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, Sum> fixed_dipoles(Sum sum) {
+  return magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, Sum>{
+      magnetic::paper_magnets(kPolarization_T), magnetic::LinearMagnetization{}, std::move(sum)};
+}
+
+double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval) {
+  Config c;
+  c.seed = seed;
+  c.magnetic_interval = interval;
+  c.polarization_T = kPolarization_T;
+  auto sim = paper::make_simulation(paper::Scene::chain_formation, c, fluid::StillFluid{});
+  return time_per_step_us(sim, steps);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (command == "data" && argc > 2) {
+    return write_data(argv[2], argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1, argc > 4 ? argv[4] : "dipole");
+  }
+  if (command == "time" && argc > 2) {
+    const std::string mode = argv[2];
+    const std::uint64_t steps = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 2000;
+    const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
+    const fluid::CouetteFlow couette{{.wall_speed_m_s = 0.1, .z_lower_m = 0.0, .z_upper_m = Config::cell_m}};
+    double us = -1;
+    if (mode == "contacts_still") us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero());
+    if (mode == "contacts_shear") us = contacts(steps, seed, couette, Vec3(0.1, 0, 0));
+    if (mode == "dipoles_cutoff") {
+      us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero(),
+                    fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
+    }
+    if (mode == "dipoles_slab") {
+      us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero(), fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
+    }
+    if (mode == "paper") us = paper_scene(steps, seed, 10);
+    if (mode == "paper_k1") us = paper_scene(steps, seed, 1);
+    if (us < 0) {
+      std::fprintf(stderr, "peer_scene: unknown mode '%s'\n", mode.c_str());
+      return 2;
+    }
+    std::printf("%s %.3f\n", mode.c_str(), us);
+    return 0;
+  }
+  std::fprintf(stderr, "usage: peer_scene data <file> [seed] [dipole|sphere]\n       peer_scene time <mode> [steps] [seed]\n");
+  return 2;
+}

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Runs LAMMPS and LIGGGHTS (Debian's lmp and liggghts) on the paper scene's particles and our
+# matching executable on the same particles, same parameters, same number of steps, one core,
+# and prints one table: per-step times, ours, the ratio (peer / ours), and for the LAMMPS dipole
+# runs the RMS force error against a converged ewald/dipole run on the initial configuration.
+#
+#   benchmarks/peers/run_peers.sh [build dir = build] [steps = 1000] [seed = 1]
+#
+# Needs: apt-get install lammps liggghts; the peer_scene target built in the build dir.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+build=$(cd "${1:-build}" && pwd)
+steps=${2:-1000}
+seed=${3:-1}
+warmup=$((steps / 10))
+ours="$build/benchmarks/peer_scene"
+export OMP_NUM_THREADS=1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+"$ours" data dipole.data "$seed" dipole
+"$ours" data sphere.data "$seed" sphere
+
+# Loop time of the second (timed) run of a LAMMPS/LIGGGHTS log, in us per step.
+peer_us() { grep "Loop time" | tail -1 | awk -v n="$steps" '{printf "%.3f", 1e6 * $4 / n}'; }
+have() { command -v "$1" > /dev/null; }
+
+lammps_contacts() { lmp -var data sphere.data -var steps "$steps" -var shear "$1" -in "$here/in.lammps_contacts" -log none | peer_us; }
+liggghts_contacts() {
+  liggghts -var data sphere.data -var steps "$steps" -var warmup "$warmup" -var shear "$1" \
+    -in "$here/in.liggghts_contacts" -log none | peer_us
+}
+# Dipole runs: kspace rc gewald kxy kz (a name for the dump); the settings are hand-set and
+# their error measured here (automatic ewald/dipole parameters with the slab correction are far off).
+lammps_dipoles() {
+  local args=(-var data dipole.data -in "$here/in.lammps_dipoles" -log none -var kspace "$1")
+  [ "$1" != none ] && args+=(-var rc "$2" -var gewald "$3" -var kxy "$4" -var kz "$5")
+  lmp "${args[@]}" -var steps 0 -var dump 1 -var tag "$6" > /dev/null
+  lmp "${args[@]}" -var steps "$steps" | peer_us
+}
+ours_us() { "$ours" time "$1" "$steps" "$seed" | awk '{print $2}'; }
+
+rows=()
+row() { rows+=("$1|$2|$3|$4|$5|$6"); }  # scene | peer | peer us | ours model | ours us | error
+
+if have lmp; then
+  lmp -var data dipole.data -in "$here/in.lammps_dipoles" -log none -var kspace ewald -var rc 4.5e-5 \
+    -var gewald 9e4 -var kxy 12 -var kz 36 -var steps 0 -var dump 1 -var tag reference > /dev/null
+fi
+error_of() { [ -f "forces.$1.dump" ] && /usr/bin/python3 "$here/force_error.py" forces.reference.dump "forces.$1.dump" | awk '{printf "%.2g", $2}' || echo "-"; }
+
+for shear in 0 1; do
+  scene=$([ $shear = 0 ] && echo contacts_still || echo contacts_shear)
+  us=$(ours_us "$scene")
+  have lmp && row "$scene" "LAMMPS gran/hooke/history" "$(lammps_contacts $shear)" "$scene" "$us" "-"
+  have liggghts && row "$scene" "LIGGGHTS hooke/stiffness" "$(liggghts_contacts $shear)" "$scene" "$us" "-"
+done
+if have lmp; then
+  cut=$(lammps_dipoles none 0 0 0 0 cut)
+  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "$cut" dipoles_cutoff "$(ours_us dipoles_cutoff)" "$(error_of cut)"
+  slab=$(ours_us dipoles_slab)
+  e1=$(lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse)
+  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 6x6x18" "$e1" dipoles_slab "$slab" "$(error_of ewald_coarse)"
+  e2=$(lammps_dipoles ewald 3e-5 9.2e4 8 24 ewald_fine)
+  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 8x8x24" "$e2" dipoles_slab "$slab" "$(error_of ewald_fine)"
+  p1=$(lammps_dipoles pppm 3e-5 9.2e4 16 48 pppm)
+  row dipoles "LAMMPS pppm/dipole slab, rc 3 d, mesh 16x16x48" "$p1" dipoles_slab "$slab" "$(error_of pppm)"
+fi
+paper=$(ours_us paper)
+paper1=$(ours_us paper_k1)
+
+echo "paper scene, seed $seed, $steps steps (after $warmup warm-up steps), one core, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
+printf "| %s | %s | %s | %s | %s | %s | %s |\n" scene peer "peer us/step" "ours (mode)" "ours us/step" "peer / ours" "peer RMS force error"
+printf "|---|---|---|---|---|---|---|\n"
+for r in "${rows[@]}"; do
+  IFS='|' read -r scene peer pus mode mus err <<< "$r"
+  ratio=$(awk -v a="$pus" -v b="$mus" 'BEGIN{printf "%.2f", a / b}')
+  printf "| %s | %s | %s | %s | %s | %s | %s |\n" "$scene" "$peer" "$pus" "$mode" "$mus" "$ratio" "$err"
+done
+printf "| paper (full model) | - | - | paper (K = 10) | %s | - | - |\n" "$paper"
+printf "| paper (full model) | - | - | paper_k1 (K = 1) | %s | - | - |\n" "$paper1"
