@@ -4,7 +4,10 @@
 # and prints one table: per-step times, ours, the ratio (peer / ours), and for the LAMMPS dipole
 # runs the RMS force error against a converged ewald/dipole run on the initial configuration.
 #
-#   benchmarks/peers/run_peers.sh [build dir = build] [steps = 1000] [seed = 1]
+#   benchmarks/peers/run_peers.sh [build dir = build] [steps = 1000] [seed = 1] [points.csv]
+#
+# With points.csv, the LAMMPS dipole rows are also written there (peer, s_per_simulated_ms at
+# dt = 1e-7 s, rms_force_error) for benchmarks/plot_speed_error.py.
 #
 # Needs: apt-get install lammps liggghts; the peer_scene target built in the build dir.
 set -euo pipefail
@@ -12,6 +15,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "${1:-build}" && pwd)
 steps=${2:-1000}
 seed=${3:-1}
+points=${4:-}
+[ -n "$points" ] && points=$(cd "$(dirname "$points")" && pwd)/$(basename "$points")
 warmup=$((steps / 10))
 ours="$build/benchmarks/peer_scene"
 export OMP_NUM_THREADS=1
@@ -79,3 +84,10 @@ for r in "${rows[@]}"; do
 done
 printf "| paper (full model) | - | - | paper (K = 10) | %s | - | - |\n" "$paper"
 printf "| paper (full model) | - | - | paper_k1 (K = 1) | %s | - | - |\n" "$paper1"
+if [ -n "$points" ]; then
+  echo "peer,s_per_simulated_ms,rms_force_error" > "$points"
+  for r in "${rows[@]}"; do
+    IFS='|' read -r scene peer pus mode mus err <<< "$r"
+    [ "$scene" = dipoles ] && echo "${peer#LAMMPS },$(awk -v a="$pus" 'BEGIN{print a * 0.01}'),$err" >> "$points"
+  done
+fi

@@ -1,0 +1,90 @@
+#pragma once
+// The paper's chain-formation scene (examples/paper_physics.hpp) with its approximation knobs
+// open: the periodic dipole sum (any DipoleSum type), the mutual solver's tolerance, the magnetic
+// interval K and dt. The magnetic policy records the forces of its last evaluation, i.e. the
+// forces the Simulation holds until the next solve, so that a harness can compare them with a
+// converged solve on the same configuration. Same particles (seed), same Table 1 physics as
+// paper::make_simulation; only the magnetic policy's type and parameters differ.
+#include "paper_physics.hpp"
+
+#include <mrfluid/magnetic/image_sum.hpp>
+#include <mrfluid/magnetic/minimum_image_sum.hpp>
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace paper {
+
+template <class Sum>
+using MagneticsWith = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, Sum>;
+
+/// MutualDipoles that copies the forces of each evaluation to `*record` [N] (if set). With this
+/// the only slow policy, those are the held magnetic forces.
+template <class Sum>
+struct RecordedMagnetics : MagneticsWith<Sum> {
+  using Base = MagneticsWith<Sum>;
+  using Base::Base;
+  std::vector<Vec3>* record = nullptr;
+
+  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx, FieldOutput& out) {
+    Base::compute_field(particles, domain, ctx, out);
+    if (record != nullptr) record->assign(out.force_N.begin(), out.force_N.end());
+  }
+};
+
+struct Knobs {
+  std::uint64_t seed = 1;
+  std::uint64_t magnetic_interval = Config{}.magnetic_interval;  ///< K [steps]
+  double time_step_s = Config{}.time_step_s;
+  double solver_tolerance = magnetic::MutualSolverParameters{}.relative_tolerance;
+  double polarization_T = Config{}.polarization_T;
+};
+
+template <class Sum>
+using VariantPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<fluid::StillFluid>,
+                              fluid::AddedMass<fluid::StillFluid>, fluid::RotationalDrag<fluid::StillFluid>,
+                              Slow<RecordedMagnetics<Sum>>, magnetic::RunawayOverlapDetector<>>;
+template <class Sum>
+using VariantSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, VariantPhysics<Sum>>;
+
+inline const Domain& paper_cell() {
+  static const Domain box{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
+  return box;
+}
+
+/// The still-fluid paper scene with `sum` and the knobs; the held magnetic forces go to *record.
+/// dt above the stability estimate warns instead of throwing (the dt sweep measures what happens).
+template <class Sum>
+VariantSimulation<Sum> make_variant(Sum sum, const Knobs& k, std::vector<Vec3>* record) {
+  const Domain& box = paper_cell();
+  const contact::SpringDashpotParameters law{
+      .normal_stiffness_N_m = Config{}.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
+      .tangential_stiffness_N_m = Config{}.contact_stiffness_N_m, .tangential_damping_N_s_m = Config::damping_N_s_m,
+      .friction_coefficient = Config::friction};
+  const fluid::FluidProperties oil{.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
+  magnetic::MutualSolverParameters solver;
+  solver.relative_tolerance = k.solver_tolerance;
+  RecordedMagnetics<Sum> magnetics{magnetic::paper_magnets(k.polarization_T), magnetic::LinearMagnetization{}, solver,
+                                   std::move(sum)};
+  magnetics.record = record;
+  VariantPhysics<Sum> physics{contact::LinearSpringDashpot{law},
+                              contact::PlaneWalls{law, box},
+                              fluid::SchillerNaumannDrag<fluid::StillFluid>{oil},
+                              fluid::AddedMass<fluid::StillFluid>{oil},
+                              fluid::RotationalDrag<fluid::StillFluid>{oil},
+                              Slow<RecordedMagnetics<Sum>>{std::move(magnetics)},
+                              magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = Config{}.max_overlap_warning,
+                                                                  .check_every_steps = 10,
+                                                                  .contact_damping_N_s_m = Config::damping_N_s_m,
+                                                                  .contact_stiffness_N_m = Config{}.contact_stiffness_N_m}}};
+  Particles particles = paper_particles(box, k.seed);
+  SimulationOptions options{.time_step_s = k.time_step_s,
+                            .on_unstable_time_step = TimeStepCheck::warn,
+                            .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
+                            .slow_interval_steps = k.magnetic_interval};
+  return VariantSimulation<Sum>{std::move(particles), box, std::move(physics), options,
+                                neighbour::VerletList<>{0.1 * Config::radius_m}};
+}
+
+}  // namespace paper

@@ -1,0 +1,257 @@
+// Speed against error of every approximation knob of the paper's chain-formation scene (0.3 T,
+// 362 spheres, mutual dipoles, Schiller-Naumann drag with added mass): one CSV row per setting.
+//
+// Knobs, each swept with the others at the library's defaults (tolerance 1e-8, SlabEwaldSum with
+// a 64-cell table, K = 10, dt = 1e-7 s): the mutual solver's relative tolerance; the periodic
+// method and its resolution or cutoff (SlabEwaldSum table cells, MinimumImageSum r_c, ImageSum
+// R_c with the continuum tail); the magnetic interval K (forces held between solves); dt.
+//
+// Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
+//   s_per_simulated_ms  wall time of the run (measurements excluded) per simulated millisecond
+//   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
+//                       five snapshots of each run (steps not aligned with K), F_held the magnetic
+//                       forces the run holds at that step, F_ref a fresh solve on that
+//                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
+//                       (2.8e-6 from the direct Ewald sum, docs/long_range_report.md). Includes
+//                       the solver residual, the periodic method's error and the lag of K.
+//   cluster_spread      the cluster-count curve (9 times over the window): half the min-max range
+//                       over the seeds, averaged over the times; *_ratio: divided by the
+//                       reference setting's spread; cluster_shift_ratio: mean |mean curve -
+//                       reference mean curve| over the reference spread (the ensembles differ
+//                       when it exceeds ~1)
+//   energy_residual     |E_total(end) - E_total(0)| / (|dissipated| + |drag work|) of the ledger
+//   cg_iterations       mean iterations of the run's solves at the snapshots
+// The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
+// interval curve): K = 1, the other knobs at their defaults.
+//
+//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|dt]
+//                      [--out perf_speed_error.csv]
+// The default (0.2 ms, 3 seeds, all knobs) takes some minutes on one free core; --window-ms 2 for
+// the formation and the start of the plateau (about ten times longer).
+#include "paper_variant.hpp"
+
+#include <mrfluid/analysis/snapshot_analysis.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace mrfluid;
+using paper::Knobs;
+using VA = magnetic::VolumeAveragedDipole;
+using clock_type = std::chrono::steady_clock;
+
+struct Options {
+  double window_ms = 0.2;
+  std::uint64_t seeds = 3;
+  std::string knob = "all";
+  std::string out = "perf_speed_error.csv";
+};
+
+constexpr int kClusterPoints = 9;  // cluster counts at 0, w/8, ..., w
+
+struct Run {
+  double wall_s = 0, error_sq = 0, norm_sq = 0, energy_residual = 0, iterations = 0;
+  int snapshots = 0;
+  std::vector<double> clusters;
+};
+
+magnetic::SlabEwaldSum<VA> slab(Index cells) {
+  magnetic::SlabEwaldParameters p;
+  p.table_cells_per_period = cells;
+  return magnetic::SlabEwaldSum<VA>{p};
+}
+
+/// The converged magnetic forces on a configuration (fresh, no warm start).
+std::vector<Vec3> reference_forces(const Particles& p, const Domain& box, const StepContext& ctx) {
+  static paper::MagneticsWith<magnetic::SlabEwaldSum<VA>> reference{
+      magnetic::paper_magnets(Knobs{}.polarization_T), magnetic::LinearMagnetization{},
+      magnetic::MutualSolverParameters{.relative_tolerance = 1e-12, .warm_start = false}, slab(128)};
+  std::vector<Vec3> f(p.size(), Vec3::Zero()), t(p.size(), Vec3::Zero()), m(p.size(), Vec3::Zero());
+  FieldOutput out{f, t, m, 0.0};
+  reference.compute_field(p, box, ctx, out);
+  return f;
+}
+
+template <class Sum>
+Run run_one(Sum sum, const Knobs& k, const Options& o) {
+  std::vector<Vec3> held;
+  auto sim = paper::make_variant(std::move(sum), k, &held);
+  const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
+  const std::uint64_t measure_every = std::max<std::uint64_t>(1, steps / 5) + 3;  // walks through the phases of K
+  const double cluster_every_s = o.window_ms * 1e-3 / (kClusterPoints - 1);
+  const double energy0 = sim.energy().total_J();
+  Run r;
+  double observer_s = 0.0;
+  FlagBuffer flags;
+  auto observe = [&](const Snapshot& s) {
+    const auto start = clock_type::now();
+    if (s.time_s >= static_cast<double>(r.clusters.size()) * cluster_every_s - 0.5 * k.time_step_s &&
+        r.clusters.size() < kClusterPoints) {
+      r.clusters.push_back(static_cast<double>(analysis::analyse_snapshot(s).clusters.n_clusters()));
+    }
+    if (s.step > 0 && s.step % measure_every == 0) {
+      const StepContext ctx{s.time_s, k.time_step_s, s.step, &s.domain, &flags};
+      const auto ref = reference_forces(s.particles, s.domain, ctx);
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        r.error_sq += (held[i] - ref[i]).squaredNorm();
+        r.norm_sq += ref[i].squaredNorm();
+      }
+      r.iterations += static_cast<double>(sim.forces().template get<5>().last_solve().iterations);
+      ++r.snapshots;
+    }
+    observer_s += std::chrono::duration<double>(clock_type::now() - start).count();
+  };
+  const auto start = clock_type::now();
+  sim.run(steps, observe);
+  r.wall_s = std::chrono::duration<double>(clock_type::now() - start).count() - observer_s;
+  const EnergyLedger& e = sim.energy();
+  r.energy_residual = std::abs(e.total_J() - energy0) / (std::abs(e.dissipated_J) + std::abs(e.drag_work_J));
+  return r;
+}
+
+struct Setting {
+  std::string knob, label;
+  double value;
+  std::function<Run(const Knobs&, const Options&)> run;
+  Knobs knobs;
+};
+
+std::string g(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+template <class Sum>
+std::function<Run(const Knobs&, const Options&)> with(Sum sum) {
+  return [sum](const Knobs& k, const Options& o) { return run_one(sum, k, o); };
+}
+
+std::vector<Setting> settings() {
+  std::vector<Setting> s;
+  const Knobs d;
+  s.push_back({"reference", "K=1 tol=1e-8 table=64", 1, with(slab(64)), Knobs{.magnetic_interval = 1}});
+  s.push_back({"default", "K=10 tol=1e-8 table=64", 10, with(slab(64)), d});
+  for (const double tol : {1e-2, 1e-3, 1e-4, 1e-6}) {
+    Knobs k = d;
+    k.solver_tolerance = tol;
+    s.push_back({"tolerance", "tol=" + g(tol), tol, with(slab(64)), k});
+  }
+  for (const Index cells : {16, 32, 128}) s.push_back({"periodic", "slab table=" + std::to_string(cells), static_cast<double>(cells), with(slab(cells)), d});
+  for (const double rc_um : {25.0, 50.0}) {
+    s.push_back({"periodic", "minimum image r_c=" + g(rc_um) + "um", rc_um,
+                 with(magnetic::MinimumImageSum<VA>{{.cutoff_m = rc_um * 1e-6}}), d});
+  }
+  for (const double rc_um : {100.0, 200.0}) {
+    s.push_back({"periodic", "image sum R_c=" + g(rc_um) + "um", rc_um,
+                 with(magnetic::ImageSum<VA>{{.image_radius_m = rc_um * 1e-6}}), d});
+  }
+  for (const std::uint64_t kk : {2, 5, 20, 50}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    s.push_back({"interval", "K=" + std::to_string(kk), static_cast<double>(kk), with(slab(64)), k});
+  }
+  for (const double dt : {5e-8, 2e-7}) {
+    Knobs k = d;
+    k.time_step_s = dt;
+    s.push_back({"dt", "dt=" + g(dt), dt, with(slab(64)), k});
+  }
+  return s;
+}
+
+double mean_half_range(const std::vector<Run>& runs, std::vector<double>* mean_curve) {
+  double spread = 0.0;
+  int points = 0;
+  if (mean_curve) mean_curve->assign(kClusterPoints, 0.0);
+  for (int j = 0; j < kClusterPoints; ++j) {
+    double lo = 1e300, hi = -1e300, sum = 0.0;
+    for (const Run& r : runs) {
+      const double c = j < static_cast<int>(r.clusters.size()) ? r.clusters[j] : r.clusters.back();
+      lo = std::min(lo, c);
+      hi = std::max(hi, c);
+      sum += c;
+    }
+    if (mean_curve) (*mean_curve)[j] = sum / static_cast<double>(runs.size());
+    if (j > 0) {
+      spread += 0.5 * (hi - lo);
+      ++points;
+    }
+  }
+  return spread / points;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--window-ms") o.window_ms = std::strtod(value.c_str(), nullptr);
+    else if (flag == "--seeds") o.seeds = std::strtoull(value.c_str(), nullptr, 10);
+    else if (flag == "--knob") o.knob = value;
+    else if (flag == "--out") o.out = value;
+    else {
+      std::fprintf(stderr, "report_speed_error: unknown flag %s\n", flag.c_str());
+      return 2;
+    }
+  }
+  if (!(o.window_ms > 0) || o.seeds < 1) {
+    std::fprintf(stderr, "report_speed_error: --window-ms must be > 0 and --seeds >= 1\n");
+    return 2;
+  }
+  std::FILE* csv = std::fopen(o.out.c_str(), "w");
+  if (csv == nullptr) {
+    std::fprintf(stderr, "report_speed_error: cannot write %s\n", o.out.c_str());
+    return 2;
+  }
+  std::fprintf(csv, "knob,setting,value,seeds,window_ms,us_per_step,s_per_simulated_ms,rms_force_error,cluster_spread,"
+                    "cluster_spread_ratio,cluster_shift_ratio,energy_residual,cg_iterations\n");
+  double reference_spread = 0.0;
+  std::vector<double> reference_curve;
+  for (const Setting& s : settings()) {
+    if (s.knob != "reference" && o.knob != "all" && o.knob != s.knob) continue;
+    std::vector<Run> runs;
+    double wall = 0, err = 0, norm = 0, energy = 0, iterations = 0;
+    int snapshots = 0;
+    for (std::uint64_t seed = 1; seed <= o.seeds; ++seed) {
+      Knobs k = s.knobs;
+      k.seed = seed;
+      runs.push_back(s.run(k, o));
+      const Run& r = runs.back();
+      wall += r.wall_s;
+      err += r.error_sq;
+      norm += r.norm_sq;
+      energy += r.energy_residual / static_cast<double>(o.seeds);
+      iterations += r.iterations;
+      snapshots += r.snapshots;
+      std::fprintf(stderr, "%-10s %-28s seed %llu: %.1f s\n", s.knob.c_str(), s.label.c_str(),
+                   static_cast<unsigned long long>(seed), r.wall_s);
+    }
+    std::vector<double> curve;
+    const double spread = mean_half_range(runs, &curve);
+    if (s.knob == "reference") {
+      reference_spread = spread;
+      reference_curve = curve;
+    }
+    double shift = 0.0;
+    for (int j = 1; j < kClusterPoints; ++j) shift += std::abs(curve[j] - reference_curve[j]) / (kClusterPoints - 1);
+    const double simulated_ms = o.window_ms * static_cast<double>(o.seeds);
+    const double steps = simulated_ms * 1e-3 / s.knobs.time_step_s;
+    const double ref_spread = reference_spread > 0 ? reference_spread : 1.0;  // counts are integers: 1 if the reference agrees exactly
+    std::fprintf(csv, "%s,%s,%g,%llu,%g,%.2f,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.2f\n", s.knob.c_str(), s.label.c_str(), s.value,
+                 static_cast<unsigned long long>(o.seeds), o.window_ms, 1e6 * wall / steps, wall / simulated_ms,
+                 norm > 0 ? std::sqrt(err / norm) : 0.0, spread, spread / ref_spread, shift / ref_spread, energy,
+                 snapshots > 0 ? iterations / snapshots : 0.0);
+    std::fflush(csv);
+  }
+  std::fclose(csv);
+  std::printf("report_speed_error: wrote %s\n", o.out.c_str());
+  return 0;
+}
