@@ -6,7 +6,7 @@ add_library(mrfluid_test_main STATIC doctest_main.cpp)
 target_link_libraries(mrfluid_test_main PUBLIC mrfluid::mrfluid doctest::doctest PRIVATE mrfluid_warnings)
 target_include_directories(mrfluid_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(area core neighbour contact integrate fluid magnetic analysis io)
+foreach(area core neighbour contact integrate fluid magnetic analysis io robustness hard_cases)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(sources)
     add_executable(test_${area} ${sources})
@@ -15,6 +15,13 @@ foreach(area core neighbour contact integrate fluid magnetic analysis io)
     set_tests_properties(${area} PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+# robustness (issue 8) also tests the paper programs' flag parsing (examples/paper_scene.hpp),
+# which uses CLI11 as the examples do.
+if(TARGET test_robustness)
+  find_package(CLI11 CONFIG REQUIRED)
+  target_link_libraries(test_robustness PRIVATE CLI11::CLI11)
+endif()
 
 # Project-level checks (headers alone, consumer projects): cmake/checks.cmake, if present.
 include(${PROJECT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
