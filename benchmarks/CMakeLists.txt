@@ -30,3 +30,7 @@ foreach(source ${peer_sources})
   target_link_libraries(${name} PRIVATE mrfluid::mrfluid mrfluid_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 endforeach()
+
+# Target 4 (pay only for what a scene uses): the contact scene in two more translation units.
+target_sources(report_pay_only PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pay_only/full_build.cpp
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/pay_only/lean_build.cpp)
