@@ -25,9 +25,10 @@
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|dt]
-//                      [--out perf_speed_error.csv]
-// The default (0.2 ms, 3 seeds, all knobs) takes some minutes on one free core; --window-ms 2 for
-// the formation and the start of the plateau (about ten times longer).
+//                      [--out perf_speed_error.csv] [--more]
+// --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
+// 3 seeds, 15 settings) takes about 10 minutes on one free core, mostly the K = 1 reference;
+// --window-ms 2 covers the formation and the start of the plateau (ten times longer).
 #include "paper_variant.hpp"
 
 #include <mrfluid/analysis/snapshot_analysis.hpp>
@@ -52,6 +53,7 @@ struct Options {
   std::uint64_t seeds = 3;
   std::string knob = "all";
   std::string out = "perf_speed_error.csv";
+  bool more = false;
 };
 
 constexpr int kClusterPoints = 9;  // cluster counts at 0, w/8, ..., w
@@ -134,22 +136,23 @@ std::function<Run(const Knobs&, const Options&)> with(Sum sum) {
   return [sum](const Knobs& k, const Options& o) { return run_one(sum, k, o); };
 }
 
-std::vector<Setting> settings() {
+/// The settings; `more` adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um.
+std::vector<Setting> settings(bool more) {
   std::vector<Setting> s;
   const Knobs d;
   s.push_back({"reference", "K=1 tol=1e-8 table=64", 1, with(slab(64)), Knobs{.magnetic_interval = 1}});
   s.push_back({"default", "K=10 tol=1e-8 table=64", 10, with(slab(64)), d});
-  for (const double tol : {1e-2, 1e-3, 1e-4, 1e-6}) {
+  for (const double tol : more ? std::vector<double>{1e-2, 1e-3, 1e-4, 1e-6} : std::vector<double>{1e-2, 1e-4, 1e-6}) {
     Knobs k = d;
     k.solver_tolerance = tol;
     s.push_back({"tolerance", "tol=" + g(tol), tol, with(slab(64)), k});
   }
-  for (const Index cells : {16, 32, 128}) s.push_back({"periodic", "slab table=" + std::to_string(cells), static_cast<double>(cells), with(slab(cells)), d});
-  for (const double rc_um : {25.0, 50.0}) {
+  for (const Index cells : more ? std::vector<Index>{16, 32, 128} : std::vector<Index>{16, 128}) s.push_back({"periodic", "slab table=" + std::to_string(cells), static_cast<double>(cells), with(slab(cells)), d});
+  for (const double rc_um : more ? std::vector<double>{25.0, 50.0} : std::vector<double>{50.0}) {
     s.push_back({"periodic", "minimum image r_c=" + g(rc_um) + "um", rc_um,
                  with(magnetic::MinimumImageSum<VA>{{.cutoff_m = rc_um * 1e-6}}), d});
   }
-  for (const double rc_um : {100.0, 200.0}) {
+  for (const double rc_um : more ? std::vector<double>{100.0, 200.0} : std::vector<double>{100.0}) {
     s.push_back({"periodic", "image sum R_c=" + g(rc_um) + "um", rc_um,
                  with(magnetic::ImageSum<VA>{{.image_radius_m = rc_um * 1e-6}}), d});
   }
@@ -191,8 +194,18 @@ double mean_half_range(const std::vector<Run>& runs, std::vector<double>* mean_c
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
+  for (int i = 1; i < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--more") {
+      o.more = true;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "report_speed_error: %s needs a value\n", flag.c_str());
+      return 2;
+    }
+    const std::string value = argv[i + 1];
     if (flag == "--window-ms") o.window_ms = std::strtod(value.c_str(), nullptr);
     else if (flag == "--seeds") o.seeds = std::strtoull(value.c_str(), nullptr, 10);
     else if (flag == "--knob") o.knob = value;
@@ -215,7 +228,7 @@ int main(int argc, char** argv) {
                     "cluster_spread_ratio,cluster_shift_ratio,energy_residual,cg_iterations\n");
   double reference_spread = 0.0;
   std::vector<double> reference_curve;
-  for (const Setting& s : settings()) {
+  for (const Setting& s : settings(o.more)) {
     if (s.knob != "reference" && o.knob != "all" && o.knob != s.knob) continue;
     std::vector<Run> runs;
     double wall = 0, err = 0, norm = 0, energy = 0, iterations = 0;

@@ -1,0 +1,101 @@
+// Scale (issue 7, target 3): contact and short-range cost per particle-step and memory from 1e3
+// to 1e6 particles, one core. The scene: polydisperse iron spheres (radii uniform in 4-6 um,
+// 7870 kg/m^3) on a jittered simple-cubic lattice in a fully periodic box at packing fraction
+// 0.36 (spacing 11.5 um, so the larger neighbours overlap: a contact-rich packing like
+// pay_only/contact_scene.hpp, whose random sequential placement is too slow beyond 1e4),
+// random velocities (+-0.05 m/s) and spins; Table 1's spring-dashpot with history; velocity
+// Verlet at dt = 5e-8 s; Verlet list with a 1 um skin.
+// Every size runs the same number of steps, so the contact population is statistically the same.
+// Memory: resident set growth while the scene is built and run (/proc/self/statm), per particle.
+//
+//   report_scale [largest N = 1000000] [timed steps = 100]
+#include "pay_only/contact_scene.hpp"
+
+#include <mrfluid/core/random.hpp>
+#include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/neighbour/verlet_list.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+namespace {
+
+using namespace mrfluid;
+
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+pay_only::Scene lattice_scene(std::size_t n) {
+  Random rng(11);
+  const auto side = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(n))));
+  std::vector<double> radii(n);
+  double volume = 0.0;
+  for (double& a : radii) {
+    a = rng.uniform(4e-6, 6e-6);
+    volume += 4.0 / 3.0 * constants::pi * a * a * a;
+  }
+  const double spacing = std::cbrt(volume / 0.36 / static_cast<double>(n));
+  const double length = spacing * static_cast<double>(side);
+  pay_only::Scene scene{Domain{Vec3::Zero(), Vec3::Constant(length), {true, true, true}}, Particles{}};
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 site(static_cast<double>(k % side), static_cast<double>((k / side) % side), static_cast<double>(k / (side * side)));
+    const Vec3 jitter(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    scene.particles.add({.position_m = (site + Vec3::Constant(0.5) + jitter) * spacing,
+                         .velocity_m_s = Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)),
+                         .angular_velocity_rad_s = Vec3(rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)),
+                         .radius_m = radii[k],
+                         .density_kg_m3 = 7870});
+  }
+  return scene;
+}
+
+void measure(std::size_t n, std::uint64_t steps) {
+  const double before = resident_bytes();
+  const auto built = std::chrono::steady_clock::now();
+  pay_only::Scene scene = lattice_scene(n);
+  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
+  using Law = contact::LinearSpringDashpot;
+  using Search = neighbour::VerletList<>;
+  Simulation<VelocityVerlet, Search, Forces<Law>> sim{std::move(scene.particles), scene.domain,
+                                                      Forces<Law>{Law{pay_only::table1_law()}},
+                                                      SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
+                                                      Search{pay_only::kSkin_m}};
+  sim.run(steps / 10);
+  const auto start = std::chrono::steady_clock::now();
+  sim.run(steps);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double bytes = resident_bytes() - before;
+  const Particles& p = sim.particles();
+  const auto snapshot = sim.snapshot();
+  double contacts = 0;
+  for (const PairRecord& r : snapshot.pairs) {
+    if (scene.domain.minimum_image(p.position()[r.j] - p.position()[r.i]).norm() < p.radius()[r.i] + p.radius()[r.j]) ++contacts;
+  }
+  const double nd = static_cast<double>(n);
+  std::printf("| %zu | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f |\n", n, static_cast<unsigned long long>(steps),
+              1e9 * wall / (static_cast<double>(steps) * nd), bytes / nd, 2 * contacts / nd,
+              static_cast<double>(snapshot.pairs.size()) / nd, static_cast<unsigned long long>(sim.search().rebuild_count()),
+              build_s);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::size_t largest = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1000000;
+  const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100;
+  std::printf("| N | timed steps | ns per particle-step | resident bytes per particle | contacts per particle | "
+              "candidate pairs per particle | list rebuilds | scene build [s] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t n = 1000; n <= largest; n *= 10) measure(n, steps);
+  return 0;
+}
