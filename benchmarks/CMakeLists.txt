@@ -4,6 +4,7 @@ find_package(benchmark REQUIRED)
 function(mrfluid_add_benchmark name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE mrfluid::mrfluid benchmark::benchmark_main mrfluid_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples)  # paper_physics.hpp
 endfunction()
 
 file(GLOB benchmark_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)

@@ -8,12 +8,12 @@
 // Each is run `--repeats` times, interleaved, and the fastest run of each is reported.
 //
 //   report_pay_only [particles = 4000] [steps = 2000] [repeats = 3]
+#include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
 #include <mrfluid/neighbour/verlet_list.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <unordered_map>
@@ -126,9 +126,9 @@ struct HandWritten {
 pay_only::Timing time_hand_written(std::size_t n, std::uint64_t steps) {
   HandWritten h(n);
   for (std::uint64_t s = 0; s < steps / 10; ++s) h.step(pay_only::kTimeStep_s);
-  const auto start = std::chrono::steady_clock::now();
+  const double start = perf::cpu_seconds();
   for (std::uint64_t s = 0; s < steps; ++s) h.step(pay_only::kTimeStep_s);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall = (perf::cpu_seconds() - start);
   double kinetic = 0.0;
   const Particles& p = h.scene.particles;
   for (Index i = 0; i < p.size(); ++i) {

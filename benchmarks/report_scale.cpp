@@ -9,6 +9,7 @@
 // Memory: resident set growth while the scene is built and run (/proc/self/statm), per particle.
 //
 //   report_scale [largest N = 1000000] [timed steps = 100]
+#include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
 #include <mrfluid/core/random.hpp>
@@ -17,7 +18,6 @@
 
 #include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -60,9 +60,9 @@ pay_only::Scene lattice_scene(std::size_t n) {
 
 void measure(std::size_t n, std::uint64_t steps) {
   const double before = resident_bytes();
-  const auto built = std::chrono::steady_clock::now();
+  const double built = perf::cpu_seconds();
   pay_only::Scene scene = lattice_scene(n);
-  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
+  const double build_s = (perf::cpu_seconds() - built);
   using Law = contact::LinearSpringDashpot;
   using Search = neighbour::VerletList<>;
   Simulation<VelocityVerlet, Search, Forces<Law>> sim{std::move(scene.particles), scene.domain,
@@ -70,9 +70,9 @@ void measure(std::size_t n, std::uint64_t steps) {
                                                       SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
                                                       Search{pay_only::kSkin_m}};
   sim.run(steps / 10);
-  const auto start = std::chrono::steady_clock::now();
+  const double start = perf::cpu_seconds();
   sim.run(steps);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall = (perf::cpu_seconds() - start);
   const double bytes = resident_bytes() - before;
   const Particles& p = sim.particles();
   const auto snapshot = sim.snapshot();

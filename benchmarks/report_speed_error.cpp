@@ -7,7 +7,8 @@
 // R_c with the continuum tail); the magnetic interval K (forces held between solves); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
-//   s_per_simulated_ms  wall time of the run (measurements excluded) per simulated millisecond
+//   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
+//                       per simulated millisecond
 //   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
 //                       five snapshots of each run (steps not aligned with K), F_held the magnetic
 //                       forces the run holds at that step, F_ref a fresh solve on that
@@ -29,11 +30,11 @@
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
 // 3 seeds, 15 settings) takes about 10 minutes on one free core, mostly the K = 1 reference;
 // --window-ms 2 covers the formation and the start of the plateau (ten times longer).
+#include "cpu_time.hpp"
 #include "paper_variant.hpp"
 
 #include <mrfluid/analysis/snapshot_analysis.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -46,7 +47,6 @@ namespace {
 using namespace mrfluid;
 using paper::Knobs;
 using VA = magnetic::VolumeAveragedDipole;
-using clock_type = std::chrono::steady_clock;
 
 struct Options {
   double window_ms = 0.2;
@@ -93,7 +93,7 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
   double observer_s = 0.0;
   FlagBuffer flags;
   auto observe = [&](const Snapshot& s) {
-    const auto start = clock_type::now();
+    const double start = perf::cpu_seconds();
     if (s.time_s >= static_cast<double>(r.clusters.size()) * cluster_every_s - 0.5 * k.time_step_s &&
         r.clusters.size() < kClusterPoints) {
       r.clusters.push_back(static_cast<double>(analysis::analyse_snapshot(s).clusters.n_clusters()));
@@ -108,11 +108,11 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
       r.iterations += static_cast<double>(sim.forces().template get<5>().last_solve().iterations);
       ++r.snapshots;
     }
-    observer_s += std::chrono::duration<double>(clock_type::now() - start).count();
+    observer_s += perf::cpu_seconds() - start;
   };
-  const auto start = clock_type::now();
+  const double start = perf::cpu_seconds();
   sim.run(steps, observe);
-  r.wall_s = std::chrono::duration<double>(clock_type::now() - start).count() - observer_s;
+  r.wall_s = perf::cpu_seconds() - start - observer_s;
   const EnergyLedger& e = sim.energy();
   r.energy_residual = std::abs(e.total_J() - energy0) / (std::abs(e.dissipated_J) + std::abs(e.drag_work_J));
   return r;

@@ -20,13 +20,13 @@
 //   paper           the full paper scene (mutual dipoles, Schiller-Naumann + added mass +
 //                   rotational drag, K = 10)
 //   paper_k1        the full paper scene solved every step (K = 1)
+#include "../cpu_time.hpp"
 #include "paper_physics.hpp"
 
 #include <mrfluid/fluid/stokes_drag.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/minimum_image_sum.hpp>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -77,9 +77,9 @@ int write_data(const std::string& file, std::uint64_t seed, const std::string& s
 template <class Sim>
 double time_per_step_us(Sim& sim, std::uint64_t steps) {
   sim.run(steps / 10);  // warm-up: caches, neighbour lists, first contacts
-  const auto start = std::chrono::steady_clock::now();
+  const double start = perf::cpu_seconds();
   sim.run(steps);
-  return 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+  return 1e6 * (perf::cpu_seconds() - start) /
          static_cast<double>(steps);
 }
 

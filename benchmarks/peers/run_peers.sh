@@ -26,22 +26,30 @@ cd "$work"
 "$ours" data dipole.data "$seed" dipole
 "$ours" data sphere.data "$seed" sphere
 
-# Loop time of the second (timed) run of a LAMMPS/LIGGGHTS log, in us per step.
-peer_us() { grep "Loop time" | tail -1 | awk -v n="$steps" '{printf "%.3f", 1e6 * $4 / n}'; }
+# CPU time per step [us] of a peer command (its arguments; "-var steps N" is appended): the
+# process CPU time (user + sys) of a run with the timed steps less that of the same run with
+# none, over the steps. CPU time, not wall time, because the machine is shared (as ours:
+# benchmarks/cpu_time.hpp).
+cpu_s() { local TIMEFORMAT='%U %S'; { time "$@" > /dev/null 2>&1; } 2>&1 | awk '{print $1 + $2}'; }
+peer_us() {
+  local with without
+  with=$(cpu_s "$@" -var steps "$steps")
+  without=$(cpu_s "$@" -var steps 0)
+  awk -v a="$with" -v b="$without" -v n="$steps" 'BEGIN{printf "%.3f", 1e6 * (a - b) / n}'
+}
 have() { command -v "$1" > /dev/null; }
 
-lammps_contacts() { lmp -var data sphere.data -var steps "$steps" -var shear "$1" -in "$here/in.lammps_contacts" -log none | peer_us; }
+lammps_contacts() { peer_us lmp -var data sphere.data -var warmup "$warmup" -var shear "$1" -in "$here/in.lammps_contacts" -log none; }
 liggghts_contacts() {
-  liggghts -var data sphere.data -var steps "$steps" -var warmup "$warmup" -var shear "$1" \
-    -in "$here/in.liggghts_contacts" -log none | peer_us
+  peer_us liggghts -var data sphere.data -var warmup "$warmup" -var shear "$1" -in "$here/in.liggghts_contacts" -log none
 }
 # Dipole runs: kspace rc gewald kxy kz (a name for the dump); the settings are hand-set and
 # their error measured here (automatic ewald/dipole parameters with the slab correction are far off).
 lammps_dipoles() {
-  local args=(-var data dipole.data -in "$here/in.lammps_dipoles" -log none -var kspace "$1")
+  local args=(-var data dipole.data -in "$here/in.lammps_dipoles" -log none -var warmup "$warmup" -var kspace "$1")
   [ "$1" != none ] && args+=(-var rc "$2" -var gewald "$3" -var kxy "$4" -var kz "$5")
   lmp "${args[@]}" -var steps 0 -var dump 1 -var tag "$6" > /dev/null
-  lmp "${args[@]}" -var steps "$steps" | peer_us
+  peer_us lmp "${args[@]}"
 }
 ours_us() { "$ours" time "$1" "$steps" "$seed" | awk '{print $2}'; }
 
@@ -74,7 +82,7 @@ fi
 paper=$(ours_us paper)
 paper1=$(ours_us paper_k1)
 
-echo "paper scene, seed $seed, $steps steps (after $warmup warm-up steps), one core, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "paper scene, seed $seed, $steps steps (after $warmup warm-up steps), one core, CPU time per step, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
 printf "| %s | %s | %s | %s | %s | %s | %s |\n" scene peer "peer us/step" "ours (mode)" "ours us/step" "peer / ours" "peer RMS force error"
 printf "|---|---|---|---|---|---|---|\n"
 for r in "${rows[@]}"; do

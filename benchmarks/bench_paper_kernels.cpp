@@ -1,0 +1,122 @@
+// The magnetic kernels of the paper scene's default treatment, with items per second: 362 spheres
+// placed as paper::paper_particles (seed 1) in the 0.1 mm cell, periodic in x and y, the paper's
+// magnets at 0.3 T, SlabEwaldSum<VolumeAveragedDipole> with its 64-cell table (the default).
+//
+//   BM_Paper_SlabPrepare        prepare: the dense interaction matrix G and the stored gradients
+//                               of every pair (one table lookup each); items = pairs
+//   BM_Paper_SlabApply          one product G m (the main cost of one solver iteration);
+//                               items = pairs
+//   BM_Paper_SlabForcePass      the pair forces from the stored gradients; items = pairs
+//   BM_Paper_SolverIteration    one conjugate-gradient iteration of the mutual solve (the solve
+//                               capped at one iteration, from the previous moments); items =
+//                               particles
+//   BM_Paper_FieldSources       the magnets' field and gradient at every particle; items = particles
+#include "paper_physics.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <mrfluid/magnetic/mutual_solve.hpp>
+
+#include <vector>
+
+namespace {
+
+using namespace mrfluid;
+using Sum = paper::PaperDipoleSum;
+
+struct PaperKernels {
+  Domain cell{Vec3::Zero(), Vec3::Constant(paper::Config::cell_m), {true, true, false}};
+  Particles particles = paper::paper_particles(cell, 1);
+  magnetic::CuboidMagnets magnets = magnetic::paper_magnets(0.3);
+  std::vector<Vec3> external, moments, local;
+  FlagBuffer flags;
+  StepContext ctx{0, 1e-7, 0, &cell, &flags};
+  Sum sum;
+
+  PaperKernels() {
+    const Index n = particles.size();
+    external.resize(n);
+    for (Index i = 0; i < n; ++i) external[i] = magnetic::field_and_gradient(magnets, particles.position()[i]).H_A_m;
+    moments.assign(n, Vec3::Zero());
+    local.assign(n, Vec3::Zero());
+    sum.prepare(particles, cell, ctx);
+    magnetic::MutualSolve<magnetic::LinearMagnetization, Sum> solve;
+    solve.solve(magnetic::LinearMagnetization{}, sum, particles, cell, external, {}, moments, local,
+                magnetic::MutualSolverParameters{});
+  }
+  [[nodiscard]] std::int64_t pairs() const {
+    const auto n = static_cast<std::int64_t>(particles.size());
+    return n * (n - 1) / 2;
+  }
+};
+
+PaperKernels& kernels() {
+  static PaperKernels k;
+  return k;
+}
+
+void BM_Paper_SlabPrepare(benchmark::State& state) {
+  auto& k = kernels();
+  for (auto _ : state) {
+    k.sum.prepare(k.particles, k.cell, k.ctx);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * k.pairs());
+}
+BENCHMARK(BM_Paper_SlabPrepare)->Unit(benchmark::kMillisecond);
+
+void BM_Paper_SlabApply(benchmark::State& state) {
+  auto& k = kernels();
+  std::vector<Vec3> field(k.particles.size());
+  for (auto _ : state) {
+    k.sum.apply(k.particles, k.cell, k.moments, field);
+    benchmark::DoNotOptimize(field.data());
+  }
+  state.SetItemsProcessed(state.iterations() * k.pairs());
+}
+BENCHMARK(BM_Paper_SlabApply)->Unit(benchmark::kMicrosecond);
+
+void BM_Paper_SlabForcePass(benchmark::State& state) {
+  auto& k = kernels();
+  std::vector<Vec3> force(k.particles.size(), Vec3::Zero());
+  for (auto _ : state) benchmark::DoNotOptimize(k.sum.add_forces(k.particles, k.cell, k.moments, force, k.ctx));
+  state.SetItemsProcessed(state.iterations() * k.pairs());
+}
+BENCHMARK(BM_Paper_SlabForcePass)->Unit(benchmark::kMillisecond);
+
+void BM_Paper_SolverIteration(benchmark::State& state) {
+  auto& k = kernels();
+  magnetic::MutualSolve<magnetic::LinearMagnetization, Sum> solve;
+  magnetic::MutualSolverParameters one;
+  one.solver = magnetic::MutualSolver::conjugate_gradient;
+  one.relative_tolerance = 1e-15;
+  one.max_iterations = 1;
+  std::vector<Vec3> moments = k.moments, local = k.local;
+  const std::vector<Vec3> start = k.moments;
+  // Perturbed start so the iteration has work: 1% off the solved moments.
+  std::vector<Vec3> previous = start;
+  for (Vec3& m : previous) m *= 1.01;
+  double iterations = 0;
+  for (auto _ : state) {
+    const auto r = solve.solve(magnetic::LinearMagnetization{}, k.sum, k.particles, k.cell, k.external, previous, moments,
+                               local, one);
+    iterations += static_cast<double>(r.iterations);
+    benchmark::DoNotOptimize(moments.data());
+  }
+  state.counters["cg_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(k.particles.size()));
+}
+BENCHMARK(BM_Paper_SolverIteration)->Unit(benchmark::kMicrosecond);
+
+void BM_Paper_FieldSources(benchmark::State& state) {
+  auto& k = kernels();
+  for (auto _ : state) {
+    for (Index i = 0; i < k.particles.size(); ++i) {
+      benchmark::DoNotOptimize(magnetic::field_and_gradient(k.magnets, k.particles.position()[i]));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(k.particles.size()));
+}
+BENCHMARK(BM_Paper_FieldSources)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
