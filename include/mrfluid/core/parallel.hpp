@@ -14,6 +14,9 @@
 ///
 /// The thread count is OpenMP's (OMP_NUM_THREADS, omp_set_num_threads, set_thread_count below).
 
+#include "mrfluid/core/diagnostics.hpp"
+#include "mrfluid/core/interaction.hpp"
+
 #include <algorithm>
 #include <cstddef>
 #include <vector>
@@ -117,5 +120,51 @@ class ThreadBuffers {
   std::size_t size_ = 0;
   int threads_ = 1;
 };
+
+/// One flag buffer per thread: kernels running on thread t raise into `context(ctx, t)`, and
+/// `merge_into(ctx)` hands the flags on to ctx's buffer in thread order after the loop (a
+/// FlagBuffer is not safe to share between threads).
+class ThreadFlags {
+ public:
+  void reset(int threads) { buffers_.assign(static_cast<std::size_t>(std::max(1, threads)), {}); }
+  [[nodiscard]] StepContext context(const StepContext& ctx, int thread) noexcept {
+    StepContext local = ctx;
+    if (ctx.flags != nullptr) local.flags = &buffers_[static_cast<std::size_t>(thread)];
+    return local;
+  }
+  void merge_into(const StepContext& ctx) const noexcept {
+    if (ctx.flags == nullptr) return;
+    for (const FlagBuffer& b : buffers_) {
+      for (std::size_t k = 0; k < b.size(); ++k) ctx.flags->raise(b[k]);
+    }
+  }
+
+ private:
+  std::vector<FlagBuffer> buffers_;
+};
+
+/// Runs `body(begin, end, thread)` on `threads` threads, each over its contiguous static block of
+/// [0, count) (block_of), and returns their results (a Sum, e.g. energies) added in thread order.
+/// `partial` is the caller's scratch (one Sum per thread; no allocation once it has grown).
+template <class Sum, class Body>
+Sum for_blocks(std::size_t count, int threads, std::vector<Sum>& partial, Body&& body) {
+  if (threads <= 1) return body(std::size_t{0}, count, 0);
+  partial.assign(static_cast<std::size_t>(threads), Sum{});
+  MRFLUID_OMP(parallel num_threads(threads))
+  {
+    const int thread = thread_id();
+    const Range r = block_of(count, thread, thread_count());
+    partial[static_cast<std::size_t>(thread)] = body(r.begin, r.end, thread);
+  }
+  Sum total = partial[0];
+  for (std::size_t t = 1; t < partial.size(); ++t) total += partial[t];
+  return total;
+}
+
+/// The thread count for a loop of `count` items: 1 below `min_count` (a parallel region costs a
+/// few microseconds), else max_threads().
+[[nodiscard]] inline int threads_for(std::size_t count, std::size_t min_count) noexcept {
+  return count < min_count ? 1 : max_threads();
+}
 
 }  // namespace mrfluid::parallel

@@ -12,7 +12,9 @@
 #include "mrfluid/core/diagnostics.hpp"
 #include "mrfluid/core/energy.hpp"
 #include "mrfluid/core/error.hpp"
+#include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/serialization.hpp"
+#include "mrfluid/integrate/force_passes.hpp"
 #include "mrfluid/integrate/forces.hpp"
 #include "mrfluid/integrate/observer.hpp"
 #include "mrfluid/integrate/pair_store.hpp"
@@ -211,26 +213,32 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     const auto t = std::as_const(particles_).torque();
     const auto m = particles_.mass();
     const auto inertia = particles_.inertia();
-    double drag_work = 0.0;
-    for (Index i = 0; i < particles_.size(); ++i) {
-      const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
-      if constexpr (ForceSet::any_linear_drag) {
-        const LinearDrag& d = drag_[i];
-        const Vec3 v_old = v[i];
-        v[i] += relax_factor(d.translational_kg_s * h / m_eff) * (h / m_eff) *
-                (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
-        const Vec3 v_mid = 0.5 * (v_old + v[i]);
-        drag_work += d.translational_kg_s * (d.fluid_velocity_m_s - v_mid).dot(v_mid) * h;
-        const Vec3 w_old = w[i];
-        w[i] += relax_factor(d.rotational_kg_m2_s * h / inertia[i]) * (h / inertia[i]) *
-                (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
-        const Vec3 w_mid = 0.5 * (w_old + w[i]);
-        drag_work += d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w_mid).dot(w_mid) * h;
-      } else {
-        v[i] += (h / m_eff) * f[i];
-        w[i] += (h / inertia[i]) * t[i];
+    // Per particle, so split over the threads in static blocks; the drag work is summed per
+    // block and the blocks in order.
+    const int threads = parallel::threads_for(particles_.size(), detail::ForcePasses<Policies...>::min_parallel_items);
+    const double drag_work = parallel::for_blocks(particles_.size(), threads, kick_partial_, [&](Index begin, Index end, int) {
+      double work = 0.0;
+      for (Index i = begin; i < end; ++i) {
+        const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
+        if constexpr (ForceSet::any_linear_drag) {
+          const LinearDrag& d = drag_[i];
+          const Vec3 v_old = v[i];
+          v[i] += relax_factor(d.translational_kg_s * h / m_eff) * (h / m_eff) *
+                  (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
+          const Vec3 v_mid = 0.5 * (v_old + v[i]);
+          work += d.translational_kg_s * (d.fluid_velocity_m_s - v_mid).dot(v_mid) * h;
+          const Vec3 w_old = w[i];
+          w[i] += relax_factor(d.rotational_kg_m2_s * h / inertia[i]) * (h / inertia[i]) *
+                  (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
+          const Vec3 w_mid = 0.5 * (w_old + w[i]);
+          work += d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w_mid).dot(w_mid) * h;
+        } else {
+          v[i] += (h / m_eff) * f[i];
+          w[i] += (h / inertia[i]) * t[i];
+        }
       }
-    }
+      return work;
+    });
     ledger_.drag_work_J += drag_work;
   }
 
@@ -256,7 +264,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
                                                        "(tunnelled through a wall); its coordinate [m]",
                                                        particles_.id()[i], -1, outside_coordinate(x[i]),
                                                        Severity::error},
-                                                  step_ + 1, time_s_ + dt_s_));
+                                                  step_ + 1, time_s_));
       }
     }
   }
@@ -388,36 +396,19 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
         stored += slow_stored_J_;
       }
     }
-    if constexpr (ForceSet::any_pair) pair_pass(ctx, stored, dissipated);
-    if constexpr (ForceSet::any_body) body_pass(ctx, stored, dissipated, boundary);
-    if constexpr (ForceSet::any_linear_drag) {
-      drag_.resize(particles_.size());
-      for (Index i = 0; i < particles_.size(); ++i) {
-        double gamma = 0.0, gamma_rot = 0.0;
-        Vec3 u = Vec3::Zero(), omega = Vec3::Zero();
-        forces_.for_each([&](const auto& p, auto) {
-          if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) {
-            const LinearDrag d = p.linear_drag(particles_, i, ctx);
-            gamma += d.translational_kg_s;
-            gamma_rot += d.rotational_kg_m2_s;
-            u += d.translational_kg_s * d.fluid_velocity_m_s;
-            omega += d.rotational_kg_m2_s * d.fluid_angular_velocity_rad_s;
-          }
-        });
-        drag_[i] = LinearDrag{gamma, gamma_rot, gamma > 0 ? Vec3(u / gamma) : Vec3::Zero(),
-                              gamma_rot > 0 ? Vec3(omega / gamma_rot) : Vec3::Zero()};
-      }
+    if constexpr (ForceSet::any_pair) {
+      const detail::PassEnergies e = pair_pass(ctx);
+      stored += e.stored_J;
+      dissipated += e.dissipated_J;
     }
-    if constexpr (ForceSet::any_added_mass) {
-      added_mass_.assign(particles_.size(), 0.0);
-      for (Index i = 0; i < particles_.size(); ++i) {
-        forces_.for_each([&](const auto& p, auto) {
-          if constexpr (ProvidesAddedMass<std::decay_t<decltype(p)>>) {
-            added_mass_[i] += p.added_mass(particles_, i);
-          }
-        });
-      }
+    if constexpr (ForceSet::any_body) {
+      const detail::PassEnergies e = passes_.body_pass(forces_, particles_, particle_states_, ctx);
+      stored += e.stored_J;
+      dissipated += e.dissipated_J;
+      boundary += e.boundary_work_J;
     }
+    if constexpr (ForceSet::any_linear_drag) passes_.drag_pass(forces_, particles_, ctx, drag_);
+    if constexpr (ForceSet::any_added_mass) passes_.added_mass_pass(forces_, particles_, added_mass_);
     ledger_.stored_J = stored;
     ledger_.dissipated_J += dissipated;
     ledger_.boundary_work_J += boundary;
@@ -425,7 +416,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     check_finite(ctx);
   }
 
-  void pair_pass(const StepContext& ctx, double& stored, double& dissipated) {
+  /// The neighbour search's update (the pair store merges states on a rebuild), then the pair
+  /// loop (force_passes.hpp).
+  detail::PassEnergies pair_pass(const StepContext& ctx) {
     const double gap = pair_gap() + options_.extra_neighbour_gap_m;
     if (neighbour::search_traits<Search>::update(search_, particles_, domain_, gap)) {
       pair_store_.rebuild(neighbour::search_traits<Search>::pairs(search_), particles_);
@@ -435,105 +428,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     forces_.for_each([&](const auto& p, auto index) {
       if constexpr (PairForce<std::decay_t<decltype(p)>>) policy_gap[decltype(index)::value] = p.interaction_gap(particles_);
     });
-    const double max_gap = pair_gap();
-    const auto x = particles_.position();
-    const auto v = particles_.velocity();
-    const auto w = particles_.angular_velocity();
-    const auto r = particles_.radius();
-    const auto m = particles_.mass();
-    auto f = particles_.force();
-    auto t = particles_.torque();
-    auto records = pair_store_.records();
-    for (std::size_t k = 0; k < records.size(); ++k) {
-      PairRecord& rec = records[k];
-      const Index i = rec.i;
-      const Index j = rec.j;
-      const Vec3 separation = domain_.minimum_image(x[j] - x[i]);
-      const double distance_sq = separation.squaredNorm();
-      const double contact = r[i] + r[j];
-      const double reach = contact + max_gap;
-      rec.force_i_N.setZero();
-      if (distance_sq >= reach * reach) {
-        reset_pair_states(k);
-        continue;
-      }
-      if (distance_sq == 0.0) {
-        ctx.flag("coincident particle centres, distance [m]", rec.id_i, rec.id_j, 0.0, Severity::error);
-        continue;
-      }
-      PairKinematics kin;
-      kin.i = i;
-      kin.j = j;
-      kin.id_i = rec.id_i;
-      kin.id_j = rec.id_j;
-      kin.separation_m = separation;
-      kin.distance_m = std::sqrt(distance_sq);
-      kin.normal = separation / kin.distance_m;
-      kin.radius_i_m = r[i];
-      kin.radius_j_m = r[j];
-      kin.overlap_m = contact - kin.distance_m;
-      kin.velocity_i_m_s = v[i];
-      kin.velocity_j_m_s = v[j];
-      kin.angular_velocity_i_rad_s = w[i];
-      kin.angular_velocity_j_rad_s = w[j];
-      kin.effective_radius_m = r[i] * r[j] / contact;
-      kin.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
-      kin.particles = &particles_;
-      PairResult total;
-      forces_.for_each([&](const auto& p, auto index) {
-        using P = std::decay_t<decltype(p)>;
-        if constexpr (PairForce<P>) {
-          if (kin.overlap_m > -policy_gap[decltype(index)::value]) {
-            if constexpr (HasPairState<P>) {
-              total += p.pair_force(kin, pair_store_.template states<decltype(index)::value>()[k], ctx);
-            } else {
-              total += p.pair_force(kin, ctx);
-            }
-          } else if constexpr (HasPairState<P>) {
-            pair_store_.template states<decltype(index)::value>()[k] = typename P::pair_state_type{};
-          }
-        }
-      });
-      f[i] += total.force_i_N;
-      f[j] -= total.force_i_N;
-      t[i] += total.torque_i_Nm;
-      t[j] += total.torque_j_Nm;
-      rec.force_i_N = total.force_i_N;
-      stored += total.stored_energy_J;
-      dissipated += total.dissipated_energy_J;
-    }
-  }
-
-  void reset_pair_states(std::size_t k) {
-    forces_.for_each([&](const auto& p, auto index) {
-      using P = std::decay_t<decltype(p)>;
-      if constexpr (PairForce<P> && HasPairState<P>) {
-        pair_store_.template states<decltype(index)::value>()[k] = typename P::pair_state_type{};
-      }
-    });
-  }
-
-  void body_pass(const StepContext& ctx, double& stored, double& dissipated, double& boundary) {
-    auto f = particles_.force();
-    auto t = particles_.torque();
-    for (Index i = 0; i < particles_.size(); ++i) {
-      forces_.for_each([&](const auto& p, auto index) {
-        using P = std::decay_t<decltype(p)>;
-        if constexpr (BodyForce<P>) {
-          BodyResult b;
-          if constexpr (HasParticleState<P>) {
-            b = p.body_force(particles_, i, particle_states_.template states<decltype(index)::value>()[i], ctx);
-          } else {
-            b = p.body_force(particles_, i, ctx);
-          }
-          f[i] += b.force_N;
-          t[i] += b.torque_Nm;
-          stored += b.stored_energy_J;
-          dissipated += b.dissipated_energy_J;
-          boundary += b.boundary_work_J;
-        }
-      });
-    }
+    return passes_.pair_pass(forces_, particles_, domain_, pair_store_, ctx, policy_gap, pair_gap());
   }
 
   void report_flags(const StepContext& ctx) {
@@ -577,11 +472,13 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   Search search_;
   PairStore<Policies...> pair_store_;
   ParticleStore<Policies...> particle_states_;
+  detail::ForcePasses<Policies...> passes_;  ///< the pair and particle loops and their scratch
   std::vector<Vec3> slow_force_;   ///< held forces of the slow field policies [N]
   std::vector<Vec3> slow_torque_;  ///< held torques of the slow field policies [N m]
   double slow_stored_J_ = 0.0;
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
+  std::vector<double> kick_partial_;  ///< per-thread drag work of a kick (scratch)
   FlagBuffer flags_;
   mutable EnergyLedger ledger_;
   std::uint64_t step_ = 0;

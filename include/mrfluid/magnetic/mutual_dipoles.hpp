@@ -32,6 +32,7 @@
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/domain.hpp"
 #include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/serialization.hpp"
 #include "mrfluid/core/types.hpp"
@@ -76,6 +77,10 @@ class MutualDipoles {
     local_.resize(n);
     moments_.resize(n);
     const auto x = particles.position();
+    // The applied field at each particle: independent per particle, so split over the threads.
+    const int threads = parallel::threads_for(n, 64);
+    static_cast<void>(threads);  // used only by the pragma
+    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
     for (Index i = 0; i < n; ++i) {
       const FieldAndGradient fg = field_and_gradient(sources_, x[i]);
       external_[i] = fg.H_A_m;

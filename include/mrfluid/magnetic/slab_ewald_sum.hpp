@@ -31,6 +31,7 @@
 #include "mrfluid/core/domain.hpp"
 #include "mrfluid/core/error.hpp"
 #include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/types.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
@@ -126,10 +127,7 @@ class SlabEwaldSum {
       return;
     }
     if (dense_valid_) {
-      const auto size = static_cast<Eigen::Index>(3 * n);
-      Eigen::Map<const Eigen::VectorXd> m(moment_A_m2.data()->data(), size);
-      Eigen::Map<Eigen::VectorXd> h(field_A_m.data()->data(), size);
-      h.noalias() = dense_.selfadjointView<Eigen::Lower>() * m;
+      dense_apply(moment_A_m2, field_A_m);
       return;
     }
     const auto x = particles.position();
@@ -147,18 +145,30 @@ class SlabEwaldSum {
   }
 
   void assemble(const Particles& particles, const Domain& /*domain*/, Eigen::MatrixXd& g) const {
-    if (dense_valid_) {
-      g = dense_;
-      g.template triangularView<Eigen::StrictlyUpper>() = dense_.transpose();
-      return;
-    }
+    const Index n = particles.size();
+    const auto size = static_cast<Eigen::Index>(3 * n);
     if (!valid_ || !lattice_) {
-      const auto size = static_cast<Eigen::Index>(3 * particles.size());
       g.setZero(size, size);
       return;
     }
-    build(particles, g);
-    g.template triangularView<Eigen::StrictlyUpper>() = g.transpose();
+    const Eigen::MatrixXd* sorted = &dense_;
+    Eigen::MatrixXd built;
+    if (!dense_valid_) {
+      build(particles, built);
+      sorted = &built;
+    }
+    // Back from the order of height to the particles' order, both triangles.
+    g.resize(size, size);
+    for (Index oj = 0; oj < n; ++oj) {
+      const auto cj = static_cast<Eigen::Index>(3 * order_[oj]);
+      for (Index oi = oj; oi < n; ++oi) {
+        const auto ci = static_cast<Eigen::Index>(3 * order_[oi]);
+        const Mat3 block = sorted->template block<3, 3>(static_cast<Eigen::Index>(3 * oi),
+                                                        static_cast<Eigen::Index>(3 * oj));
+        g.template block<3, 3>(ci, cj) = block;
+        g.template block<3, 3>(cj, ci) = block.transpose();
+      }
+    }
   }
 
   double add_forces(const Particles& particles, const Domain& /*domain*/,
@@ -169,48 +179,67 @@ class SlabEwaldSum {
     const auto a = particles.radius();
     const auto id = particles.id();
     const Index n = particles.size();
-    double energy_J = 0.0;
-    // Pairs visited in order of height (as `build` stored their gradients).
-    std::size_t pair = 0;
-    for (Index oi = 0; oi < n; ++oi) {
-      const Index i = order_[oi];
-      Vec3 force_i = Vec3::Zero();
-      const Vec3& mi = moment_A_m2[i];
-      if (!dense_valid_) energy_J -= 0.5 * constants::mu0 * mi.dot(lattice_->self * mi);
-      for (Index oj = oi + 1; oj < n; ++oj) {
-        const Index j = order_[oj];
-        const Vec3& mj = moment_A_m2[j];
-        const Vec3 d = separation(x[i], x[j]);
-        const double r = d.norm();
-        const std::size_t this_pair = pair++;
-        if (r == 0.0) {
-          if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
-            ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j], 0.0,
-                     Severity::error);
+    // Rows (in order of height, as `build` stored the gradients) split over the threads; each
+    // thread sums its forces into its own buffer, reduced in thread order.
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    force_buffers_.reset(threads, n, Vec3::Zero());
+    thread_flags_.reset(threads);
+    partial_energy_.assign(static_cast<std::size_t>(threads), 0.0);
+    MRFLUID_OMP(parallel num_threads(threads))
+    {
+      const int thread = parallel::thread_id();
+      const int thread_total = parallel::thread_count();
+      const StepContext local_ctx = thread_flags_.context(ctx, thread);
+      Vec3* force = force_buffers_.of(thread);
+      double energy_J = 0.0;
+      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
+        const Index i = order_[oi];
+        Vec3 force_i = Vec3::Zero();
+        const Vec3& mi = moment_A_m2[i];
+        if (!dense_valid_) energy_J -= 0.5 * constants::mu0 * mi.dot(lattice_->self * mi);
+        std::size_t pair = row_offset(oi, n);
+        for (Index oj = oi + 1; oj < n; ++oj) {
+          const Index j = order_[oj];
+          const Vec3& mj = moment_A_m2[j];
+          const Vec3 d = separation(x[i], x[j]);
+          const double r = d.norm();
+          const std::size_t this_pair = pair++;
+          if (r == 0.0) {
+            if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
+              local_ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j],
+                             0.0, Severity::error);
+            }
+            continue;
           }
-          continue;
+          const Vec3 unit = d / r;
+          const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
+          // D is odd: the gradient at x_i - x_j = -d is -D(d).
+          const TensorGradient smooth_g =
+              dense_valid_ ? pair_gradient_[this_pair] : smooth_gradient(d);
+          const Vec3 f = c.force_on_i(unit, r, mi, mj) - smooth_g.force_on_i(mi, mj);
+          force_i += f;
+          force[j] -= f;
+          if (!dense_valid_) {
+            Mat3 smooth_t;
+            smooth(d, smooth_t, nullptr);
+            energy_J += c.energy(unit, mi, mj) - constants::mu0 * mi.dot(smooth_t * mj);
+          }
         }
-        const Vec3 unit = d / r;
-        const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
-        // D is odd: the gradient at x_i - x_j = -d is -D(d).
-        const TensorGradient smooth_g =
-            dense_valid_ ? pair_gradient_[this_pair] : smooth_gradient(d);
-        const Vec3 f = c.force_on_i(unit, r, mi, mj) - smooth_g.force_on_i(mi, mj);
-        force_i += f;
-        force_N[j] -= f;
-        if (!dense_valid_) {
-          Mat3 smooth_t;
-          smooth(d, smooth_t, nullptr);
-          energy_J += c.energy(unit, mi, mj) - constants::mu0 * mi.dot(smooth_t * mj);
-        }
+        force[i] += force_i;
       }
-      force_N[i] += force_i;
+      partial_energy_[static_cast<std::size_t>(thread)] = energy_J;
+      MRFLUID_OMP(barrier)
+      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
+      force_buffers_.reduce_into(force_N, rows.begin, rows.end);
     }
+    thread_flags_.merge_into(ctx);
+    double energy_J = 0.0;
+    for (const double e : partial_energy_) energy_J += e;
     if (dense_valid_) {
       const auto size = static_cast<Eigen::Index>(3 * n);
+      dense_apply(moment_A_m2, scratch_);
       Eigen::Map<const Eigen::VectorXd> m(moment_A_m2.data()->data(), size);
-      Eigen::Map<Eigen::VectorXd> h(scratch_.data()->data(), size);
-      h.noalias() = dense_.selfadjointView<Eigen::Lower>() * m;
+      Eigen::Map<const Eigen::VectorXd> h(scratch_.data()->data(), size);
       energy_J = -0.5 * constants::mu0 * m.dot(h);
     }
     return energy_J;
@@ -282,9 +311,15 @@ class SlabEwaldSum {
     return t;
   }
 
-  /// The lower triangle (and diagonal blocks) of G.
-  /// The lower triangle (and diagonal blocks) of G; with `gradients`, also grad R of every pair
-  /// in the order the force pass visits them.
+  /// Pairs (oi, oj > oi) in order of height before row oi: sum_{k < oi} (n - 1 - k).
+  [[nodiscard]] static std::size_t row_offset(Index oi, Index n) noexcept {
+    return oi * (n - 1) - oi * (oi - 1) / 2;
+  }
+
+  /// G in the order of height (block (oi, oj) couples particles order_[oi] and order_[oj]): its
+  /// lower triangle and diagonal blocks, column after column; with `gradients`, also grad R of
+  /// every pair in the order the force pass visits them. Columns split over the threads; every
+  /// entry is written by one iteration, so the result does not depend on the thread count.
   void build(const Particles& particles, Eigen::MatrixXd& g,
              std::vector<TensorGradient>* gradients = nullptr) const {
     const auto x = particles.position();
@@ -293,15 +328,16 @@ class SlabEwaldSum {
     const auto size = static_cast<Eigen::Index>(3 * n);
     g.resize(size, size);
     if (gradients != nullptr) gradients->resize(n * (n - 1) / 2 + 1);
-    std::size_t pair = 0;
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    static_cast<void>(threads);  // used only by the pragma
+    MRFLUID_OMP(parallel for num_threads(threads) schedule(static, 1))
     for (Index oi = 0; oi < n; ++oi) {
       const Index i = order_[oi];
-      const auto bi = static_cast<Eigen::Index>(3 * i);
-      g.template block<3, 3>(bi, bi) = lattice_->self;
+      const auto column = static_cast<Eigen::Index>(3 * oi);
+      g.template block<3, 3>(column, column) = lattice_->self;
+      std::size_t pair = row_offset(oi, n);
       for (Index oj = oi + 1; oj < n; ++oj) {
         const Index j = order_[oj];
-        const auto lo = static_cast<Eigen::Index>(3 * std::min(i, j));
-        const auto hi = static_cast<Eigen::Index>(3 * std::max(i, j));
         const Vec3 d = separation(x[i], x[j]);
         Mat3 t;
         if (gradients != nullptr) {
@@ -311,16 +347,66 @@ class SlabEwaldSum {
         }
         const double r = d.norm();
         if (r > 0.0) t += kernel_.coupling(r, a[i], a[j]).tensor(d / r);
-        g.template block<3, 3>(hi, lo) = t;
+        g.template block<3, 3>(static_cast<Eigen::Index>(3 * oj), column) = t;
       }
     }
   }
+
+  /// field = G m from the dense G (order of height, lower triangle), in panels of
+  /// `panel_columns` columns dealt to the threads in turn: a panel's diagonal square as a
+  /// selfadjoint product, the rectangle P below it as P m (rows below) and P^T m (its own rows,
+  /// while P is still in cache), into the thread's own buffer; the buffers are added in thread
+  /// order.
+  void dense_apply(std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
+    const Index n = static_cast<Index>(order_.size());
+    const auto size = static_cast<Eigen::Index>(3 * n);
+    sorted_moments_.resize(n);
+    for (Index o = 0; o < n; ++o) sorted_moments_[o] = moment_A_m2[order_[o]];
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    field_buffers_.reset(threads, n, Vec3::Zero());
+    Eigen::Map<const Eigen::VectorXd> m(sorted_moments_.data()->data(), size);
+    const Eigen::Index panels = (size + panel_columns - 1) / panel_columns;
+    MRFLUID_OMP(parallel num_threads(threads))
+    {
+      const int thread = parallel::thread_id();
+      const int thread_total = parallel::thread_count();
+      Eigen::Map<Eigen::VectorXd> h(field_buffers_.of(thread)->data(), size);
+      for (Eigen::Index k = thread; k < panels; k += thread_total) {
+        const Eigen::Index c = k * panel_columns;
+        const Eigen::Index width = std::min(panel_columns, size - c);
+        const Eigen::Index below = size - c - width;
+        h.segment(c, width).noalias() +=
+            dense_.block(c, c, width, width).template selfadjointView<Eigen::Lower>() *
+            m.segment(c, width);
+        if (below > 0) {
+          const auto lower = dense_.block(c + width, c, below, width);
+          h.segment(c + width, below).noalias() += lower * m.segment(c, width);
+          h.segment(c, width).noalias() += lower.transpose() * m.segment(c + width, below);
+        }
+      }
+      MRFLUID_OMP(barrier)
+      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
+      for (std::size_t o = rows.begin; o < rows.end; ++o) {
+        Vec3 sum = field_buffers_.of(0)[o];
+        for (int t = 1; t < field_buffers_.threads(); ++t) sum += field_buffers_.of(t)[o];
+        field_A_m[order_[o]] = sum;
+      }
+    }
+  }
+
+  /// Columns of G per panel of `dense_apply` (a multiple of 3; 48 x 1086 doubles = 0.4 MB).
+  static constexpr Eigen::Index panel_columns = 48;
+  /// Below this many particles the loops run on one thread.
+  static constexpr std::size_t parallel_min_particles = 64;
 
   Parameters parameters_;
   [[no_unique_address]] Kernel kernel_{};
   std::shared_ptr<const Lattice> lattice_;
   Eigen::MatrixXd dense_;
-  mutable std::vector<Vec3> scratch_;
+  mutable std::vector<Vec3> scratch_, sorted_moments_;
+  mutable parallel::ThreadBuffers<Vec3> force_buffers_, field_buffers_;
+  mutable parallel::ThreadFlags thread_flags_;
+  mutable std::vector<double> partial_energy_;
   std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
   std::vector<TensorGradient> pair_gradient_;  ///< grad R per pair (dense mode)
   double period_x_ = 1.0, period_y_ = 1.0, inverse_period_x_ = 1.0, inverse_period_y_ = 1.0;
