@@ -5,6 +5,18 @@
 #                              through find_package, add_subdirectory and FetchContent
 #                              (cmake/run_consumer.cmake)
 
+# ---- OpenMP threads in the test executables ---------------------------------------------------
+# Under `ctest -j2` on a shared 2-core machine the test programs' OpenMP threads outnumber the
+# cores; threads that spin while they wait (libgomp's default) then make every parallel region
+# wait for a descheduled thread (measured: test_integrate 8 s with passive waiting, 110 s
+# spinning, at a load of 15). Tests therefore wait passively; docs/parallel.md.
+if(MRFLUID_USE_OPENMP)
+  get_directory_property(mrfluid_unit_tests TESTS)
+  foreach(test IN LISTS mrfluid_unit_tests)
+    set_property(TEST ${test} APPEND PROPERTY ENVIRONMENT "OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()
+
 # ---- headers alone -----------------------------------------------------------------------------
 get_target_property(mrfluid_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 if(NOT mrfluid_eigen_includes)
