@@ -113,8 +113,9 @@ def main():
     if shear:
         print("\n## Shear flow\n")
         print("| J [T] | seeds | late tilt [deg] | late std of cluster count (shear) | same, still | "
-              "late stress_xz [Pa] | late upper-wall stress [Pa] | late lower-wall stress [Pa] |")
-        print("|---|---|---|---|---|---|---|---|")
+              "late stress_xz [Pa] | late upper-wall stress [Pa] | late lower-wall stress [Pa] | "
+              "walls' virial prediction [Pa] |")
+        print("|---|---|---|---|---|---|---|---|---|")
         for J in sorted(shear):
             rs = shear[J]
             tilt = stat([mean(late(r, "tilt_deg")) for r in rs])
@@ -123,13 +124,18 @@ def main():
             sxz = stat([mean(late(r, "stress_xz_Pa")) for r in rs])
             up = stat([mean(late(r, "wall_shear_stress_Pa")) for r in rs])
             low = stat([mean(late(r, "lower_wall_shear_stress_Pa")) for r in rs])
-            print(f"| {J:g} | {len(rs)} | {fmt(tilt)} | {fmt(fl)} | {fmt(fl_still)} | {fmt(sxz)} | {fmt(up)} | {fmt(low)} |")
+            # Virial theorem, steady state: particle part of stress_xz = (1/2 - a/H)(tau_lower - tau_upper)
+            # (wall contacts at centre height a = 5 um, H = 0.1 mm), plus the fluid's mu gamma_dot = 10 Pa.
+            pred = stat([0.45 * (mean(late(r, "lower_wall_shear_stress_Pa")) - mean(late(r, "wall_shear_stress_Pa"))) + 10.0
+                         for r in rs])
+            print(f"| {J:g} | {len(rs)} | {fmt(tilt)} | {fmt(fl)} | {fmt(fl_still)} | {fmt(sxz)} | {fmt(up)} | {fmt(low)} | {fmt(pred)} |")
         print("\nSingle-chain estimate (PHYSICS.md, point dipoles, affine tilt), phi = 0.19, beta = 0.999, "
               "at the centre field H0 of the magnets:")
         for J, H0 in ((0.1, 3.11e4), (0.3, 9.34e4), (0.5, 1.56e5)):
             scale = 0.19 * MU0 * 0.999 ** 2 * H0 ** 2
-            print(f"- J = {J} T: phi mu0 beta^2 H0^2 = {scale:.3g} Pa; peak of the (5cos^2-3) form "
-                  f"0.5208 x = {0.5208 * scale:.3g} Pa")
+            print(f"- J = {J} T: phi mu0 beta^2 H0^2 = {scale:.3g} Pa; peak of sigma_xz, the (5cos^2-1) form, "
+                  f"1.236 x = {1.236 * scale:.3g} Pa ({1.236 * 0.725 ** 2 * scale:.3g} Pa at the demagnetized "
+                  f"field 0.725 H0); the (5cos^2-3) zx form peaks at 0.5208 x = {0.5208 * scale:.3g} Pa")
     return 0
 
 
