@@ -10,7 +10,11 @@
 /// cell (the nearest singularity, the next image, is >= L/2 away), so trilinear interpolation
 /// on a grid of spacing h = L / n_cells errs by about (h^2 / 8) |R''|: the measured error against
 /// the direct Ewald sum is in docs/long_range_report.md. Nodes: (n_x/2 + 1)(n_y/2 + 1)(n_z + 1),
-/// 16 doubles each.
+/// x fastest. Each node is one 64-byte record (one cache line) of 16 floats, the 6 tensor and the
+/// 10 gradient components side by side, so a lookup of both touches 8 cache lines, and the
+/// x-neighbours of a cell are adjacent lines. Floats round each value by 6e-8 of itself, far
+/// below the interpolation error (~1e-3 of max |R| at L/64; the moments' error in a scene, 3e-7,
+/// is the same as with doubles: docs/parallel.md); interpolation is in double.
 
 #include "mrfluid/core/error.hpp"
 #include "mrfluid/core/types.hpp"
@@ -50,8 +54,7 @@ class SlabEwaldTable {
     stride_y_ = cells_[0] + 1;
     stride_z_ = stride_y_ * (cells_[1] + 1);
     const std::size_t nodes = stride_z_ * (cells_[2] + 1);
-    tensor_.resize(6 * nodes);
-    gradient_.resize(10 * nodes);
+    nodes_.resize(nodes);
     for (std::size_t iz = 0; iz <= cells_[2]; ++iz) {
       const SlabEwald::HeightFactors factors = ewald.height_factors(iz * spacing_[2]);
       for (std::size_t iy = 0; iy <= cells_[1]; ++iy) {
@@ -60,11 +63,12 @@ class SlabEwaldTable {
           Mat3 t;
           TensorGradient g;
           ewald.remainder(d, factors, t, &g);
-          const std::size_t node = ix + iy * stride_y_ + iz * stride_z_;
+          Node& node = nodes_[ix + iy * stride_y_ + iz * stride_z_];
           const std::array<double, 6> tv{t(0, 0), t(0, 1), t(0, 2), t(1, 1), t(1, 2), t(2, 2)};
-          std::copy(tv.begin(), tv.end(), tensor_.begin() + static_cast<std::ptrdiff_t>(6 * node));
-          std::copy(g.component.begin(), g.component.end(),
-                    gradient_.begin() + static_cast<std::ptrdiff_t>(10 * node));
+          for (std::size_t k = 0; k < 6; ++k) node.value[k] = static_cast<float>(tv[k]);
+          for (std::size_t k = 0; k < 10; ++k) {
+            node.value[6 + k] = static_cast<float>(g.component[k]);
+          }
         }
       }
     }
@@ -73,13 +77,15 @@ class SlabEwaldTable {
   [[nodiscard]] double period_x_m() const noexcept { return lx_; }
   [[nodiscard]] double period_y_m() const noexcept { return ly_; }
   [[nodiscard]] double max_height_m() const noexcept { return extent_[2]; }
-  [[nodiscard]] std::size_t node_count() const noexcept { return tensor_.size() / 6; }
+  [[nodiscard]] std::size_t node_count() const noexcept { return nodes_.size(); }
 
-  /// Both at once (one cell search).
+  /// Both at once (one cell search, one pass over the 8 corner records).
   void tensor_and_gradient(const Vec3& d, Mat3& t, TensorGradient& g) const noexcept {
     const Cell c = locate(d);
-    t = tensor(c);
-    g = gradient(c);
+    std::array<double, 16> v{};
+    interpolate<0, 16>(c, v);
+    t = tensor_from(c, v.data());
+    g = gradient_from(c, v.data() + 6);
   }
   /// R(d) [1/m^3] for a minimum-image separation d (|d_z| beyond the table is clamped).
   [[nodiscard]] Mat3 tensor(const Vec3& d) const noexcept { return tensor(locate(d)); }
@@ -95,9 +101,24 @@ class SlabEwaldTable {
     std::array<double, 3> sign{};
   };
 
+  /// One node: R_xx R_xy R_xz R_yy R_yz R_zz, then the 10 gradient components.
+  struct alignas(64) Node {
+    std::array<float, 16> value{};
+  };
+
   [[nodiscard]] Mat3 tensor(const Cell& c) const noexcept {
     std::array<double, 6> v{};
-    interpolate<6>(tensor_, c, v);
+    interpolate<0, 6>(c, v);
+    return tensor_from(c, v.data());
+  }
+  [[nodiscard]] TensorGradient gradient(const Cell& c) const noexcept {
+    std::array<double, 10> v{};
+    interpolate<6, 10>(c, v);
+    return gradient_from(c, v.data());
+  }
+
+  /// R from its 6 interpolated octant components, with the signs of the octant.
+  [[nodiscard]] static Mat3 tensor_from(const Cell& c, const double* v) noexcept {
     const double sxy = c.sign[0] * c.sign[1], sxz = c.sign[0] * c.sign[2];
     const double syz = c.sign[1] * c.sign[2];
     Mat3 t;
@@ -105,9 +126,10 @@ class SlabEwaldTable {
     return t;
   }
 
-  [[nodiscard]] TensorGradient gradient(const Cell& c) const noexcept {
+  /// grad R from its 10 interpolated octant components, with the signs of the octant.
+  [[nodiscard]] static TensorGradient gradient_from(const Cell& c, const double* v) noexcept {
     TensorGradient g;
-    interpolate<10>(gradient_, c, g.component);
+    std::copy(v, v + 10, g.component.begin());
     const double sx = c.sign[0], sy = c.sign[1], sz = c.sign[2];
     // xxx xxy xxz xyy xyz xzz yyy yyz yzz zzz: the product of the signs of the indices
     const std::array<double, 10> parity{sx, sy, sz, sx, sx * sy * sz, sx, sy, sz, sy, sz};
@@ -130,9 +152,9 @@ class SlabEwaldTable {
     return c;
   }
 
-  template <std::size_t K>
-  void interpolate(const std::vector<double>& values, const Cell& c,
-                   std::array<double, K>& out) const noexcept {
+  /// out[k] = the trilinear interpolation of node component Offset + k.
+  template <std::size_t Offset, std::size_t K>
+  void interpolate(const Cell& c, std::array<double, K>& out) const noexcept {
     const double fx = c.fraction[0], fy = c.fraction[1], fz = c.fraction[2];
     const std::array<double, 8> weight{(1 - fx) * (1 - fy) * (1 - fz),
                                        fx * (1 - fy) * (1 - fz),
@@ -152,8 +174,8 @@ class SlabEwaldTable {
                                           c.node + stride_z_ + stride_y_ + 1};
     out.fill(0.0);
     for (std::size_t corner = 0; corner < 8; ++corner) {
-      const double* v = values.data() + K * node[corner];
-      for (std::size_t k = 0; k < K; ++k) out[k] += weight[corner] * v[k];
+      const float* v = nodes_[node[corner]].value.data() + Offset;
+      for (std::size_t k = 0; k < K; ++k) out[k] += weight[corner] * static_cast<double>(v[k]);
     }
   }
 
@@ -161,7 +183,7 @@ class SlabEwaldTable {
   std::array<std::size_t, 3> cells_{};
   std::array<double, 3> extent_{}, spacing_{}, inverse_spacing_{};
   std::size_t stride_y_ = 0, stride_z_ = 0;
-  std::vector<double> tensor_, gradient_;
+  std::vector<Node> nodes_;
 };
 
 }  // namespace mrfluid::magnetic
