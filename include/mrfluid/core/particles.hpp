@@ -108,13 +108,22 @@ class Particles {
   }
 
   /// Throws InvalidArgument naming the first particle outside the bounded extent of `domain`
-  /// (its centre beyond a wall) or with a non-finite state.
+  /// (its centre beyond a wall), wider than the domain along a bounded axis (a box thinner than
+  /// its diameter: it would press on both walls at once), or with a non-finite state.
   void validate(const Domain& domain) const {
     for (Index i = 0; i < size(); ++i) {
       const std::string who = "particle " + std::to_string(id_[i]) + " ";
       require_finite_vector(who + "position_m", position_[i]);
       require_finite_vector(who + "velocity_m_s", velocity_[i]);
       require_finite_vector(who + "angular_velocity_rad_s", angular_velocity_[i]);
+      for (int k = 0; k < 3; ++k) {
+        if (!domain.periodic(k) && 2.0 * radius_[i] > domain.length()[k]) {
+          throw InvalidArgument(who + "radius_m", detail::format_value(radius_[i]),
+                                "a diameter <= the domain's length along bounded axis " +
+                                    std::to_string(k) + ", " + detail::format_value(domain.length()[k]) +
+                                    " m (a box thinner than one diameter)");
+        }
+      }
       if (!domain.inside_bounded_extent(position_[i])) {
         std::string range = "inside the bounded extent of the domain:";
         for (int k = 0; k < 3; ++k) {

@@ -28,7 +28,15 @@
 ///     the parameter contact_stiffness_N_m = k is given;
 ///   - the time step the contact stability estimate then requires for the pair's reduced mass
 ///     m* (and the contact's damping c, parameter): dt = 2 / (sqrt(k_needed/m* + (c/m*)^2) + c/m*)
-///     [s] (the estimate of contact::spring_dashpot_time_step_s with the resolved timing).
+///     [s] (the estimate of contact::spring_dashpot_time_step_s with the resolved timing);
+///   - the pair's closing speed v = (v_i - v_j) . n_ij [m/s] and the stiffness that also stops
+///     that approach within the threshold overlap delta_t = threshold (R_i + R_j), by energy:
+///     k_impact = k_needed + m* max(v, 0)^2 / delta_t^2 [N/m] (when the pair crosses the threshold
+///     with a spring k_now, k_needed ~ k_now and this is (1/2) k_impact delta_t^2 = (1/2) k_now
+///     delta_t^2 + (1/2) m* v^2), with its time step. In strong fields the impacts of spheres
+///     snapping together, not the static loads, set the overlap (docs/robustness.md: at 0.5 T the
+///     static estimate from Table 1's spring is 45 N/m, the impact estimate 220 N/m, and about
+///     570 N/m hold 1%); iterating k <- k_impact over a short window converges in a few runs.
 /// As warnings (flags, delivered to SimulationOptions::warnings, one per quantity, naming the
 /// pair), once when the fraction first exceeds the threshold and again each time it grows by a
 /// further `repeat_factor`; or, with `stop_on_runaway`, as a SimulationError carrying all of it
@@ -70,6 +78,11 @@ struct OverlapEvent {
   double magnetic_force_N = 0.0;      ///< attraction of the pair along n_ij [N]
   double stiffness_needed_N_m = 0.0;  ///< k that holds it at the threshold [N/m]
   double time_step_needed_s = 0.0;    ///< contact stability limit with that k [s]
+  double approach_speed_m_s = 0.0;    ///< closing speed (v_i - v_j) . n_ij of the pair [m/s]
+  /// k that also stops the approach within the threshold, stiffness_needed + m* v^2 / delta_t^2
+  /// (v the closing speed, 0 if separating; delta_t the threshold overlap) [N/m]
+  double impact_stiffness_needed_N_m = 0.0;
+  double impact_time_step_needed_s = 0.0;  ///< contact stability limit with that k [s]
 };
 
 struct RunawayOverlapParameters {
@@ -175,7 +188,9 @@ class RunawayOverlapDetector {
       << " s; local field |H| = " << e.local_field_A_m << " A/m, magnetic attraction "
       << e.magnetic_force_N << " N; a contact stiffness of " << e.stiffness_needed_N_m
       << " N/m would hold it at the threshold, and needs a time step <= " << e.time_step_needed_s
-      << " s";
+      << " s; closing at " << e.approach_speed_m_s << " m/s, a stiffness of "
+      << e.impact_stiffness_needed_N_m << " N/m would also stop the approach within the threshold ("
+      << "time step <= " << e.impact_time_step_needed_s << " s)";
     return s.str();
   }
 
@@ -212,16 +227,25 @@ class RunawayOverlapDetector {
       const Vec3 unit = d / r;
       e.magnetic_force_N =
           kernel_.coupling(r, a[i], a[j]).force_on_i(unit, r, m[i], m[j]).dot(unit);
+      e.approach_speed_m_s = (particles.velocity()[i] - particles.velocity()[j]).dot(unit);
     }
     const double spring_load_N = parameters_.contact_stiffness_N_m * e.overlap_m;
-    e.stiffness_needed_N_m = std::max({e.magnetic_force_N, spring_load_N, 0.0}) /
-                             (parameters_.overlap_fraction_threshold * (a[i] + a[j]));
+    const double threshold_overlap_m = parameters_.overlap_fraction_threshold * (a[i] + a[j]);
+    e.stiffness_needed_N_m =
+        std::max({e.magnetic_force_N, spring_load_N, 0.0}) / threshold_overlap_m;
     const double reduced = mass[i] * mass[j] / (mass[i] + mass[j]);
-    const double damping_rate = parameters_.contact_damping_N_s_m / reduced;
-    const double rate =
-        std::sqrt(e.stiffness_needed_N_m / reduced + damping_rate * damping_rate) + damping_rate;
-    e.time_step_needed_s = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
+    e.time_step_needed_s = contact_time_step_s(e.stiffness_needed_N_m, reduced);
+    const double closing = std::max(e.approach_speed_m_s, 0.0);
+    e.impact_stiffness_needed_N_m = e.stiffness_needed_N_m + reduced * closing * closing /
+                                                                 (threshold_overlap_m * threshold_overlap_m);
+    e.impact_time_step_needed_s = contact_time_step_s(e.impact_stiffness_needed_N_m, reduced);
     return e;
+  }
+  /// The contact stability estimate 2 / (sqrt(k/m* + (c/m*)^2) + c/m*) [s] (resolved timing).
+  [[nodiscard]] double contact_time_step_s(double stiffness_N_m, double reduced_kg) const noexcept {
+    const double damping_rate = parameters_.contact_damping_N_s_m / reduced_kg;
+    const double rate = std::sqrt(stiffness_N_m / reduced_kg + damping_rate * damping_rate) + damping_rate;
+    return rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
   }
 
   Parameters parameters_;
