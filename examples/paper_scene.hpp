@@ -7,6 +7,7 @@
 #include "paper_stress.hpp"
 
 #include <mrfluid/analysis/analysis.hpp>
+#include <mrfluid/core/parallel.hpp>
 #include <mrfluid/io/io.hpp>
 #include <mrfluid/magnetic/dipole.hpp>
 
@@ -124,8 +125,10 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
       ->check(integer_in(0.0, 1.8e19))->capture_default_str();
   app.add_option("--snapshot-interval", c.snapshot_interval_s, "time between snapshots [s]")
       ->check(positive)->capture_default_str();
-  app.add_option("--threads", c.threads, "worker threads (this build runs its loops on one)")
-      ->check(integer_in(1, 1024))->capture_default_str();
+  app.add_option("--threads", c.threads,
+                 parallel::enabled() ? "OpenMP threads of the force, field and solve loops (docs/parallel.md)"
+                                     : "threads (this build has no OpenMP: 1 only)")
+      ->check(integer_in(1, parallel::enabled() ? 1024 : 1))->capture_default_str();
   app.add_option("--magnetic-interval", c.magnetic_interval,
                  "steps between magnetic solves, forces held in between (1: every step)")
       ->check(integer_in(1, 1e6))->capture_default_str();
@@ -354,6 +357,7 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
 inline int main(int argc, char** argv, Scene scene) {
   RunConfig config;
   if (const int status = parse(argc, argv, scene, config); status >= 0) return status;
+  parallel::set_thread_count(config.threads);
   try {
     if (scene == Scene::shear_flow) {
       return run(scene, config,
