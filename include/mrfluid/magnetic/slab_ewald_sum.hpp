@@ -18,8 +18,13 @@
 /// slow reference). For N <= `dense_max_particles`, `prepare` assembles G once per evaluation
 /// (72 N^2 bytes) together with grad R of every pair (40 N^2 bytes), `apply` is a dense symmetric
 /// product and the force pass contracts the stored gradients; above, every call recomputes every
-/// pair. Pairs are visited in order of height (table locality). N = 362: 8.6 ms per whole
-/// field evaluation against 6.2 ms for IsolatedSum.
+/// pair. Particles are taken in order of height (table locality), and G is stored in that order
+/// (its columns are written contiguously). N = 362: 8.6 ms per whole field evaluation against
+/// 6.2 ms for IsolatedSum (before the float table and threads; docs/parallel.md).
+/// Threads (core/parallel.hpp): `prepare` splits the columns of G, `apply` panels of columns and
+/// the force pass rows of pairs over the threads, with per-thread buffers added in thread order
+/// (a fixed thread count repeats bit for bit). The non-dense path (N > dense_max_particles)
+/// runs on one thread.
 /// Measured error and cost: docs/long_range_report.md.
 ///
 /// Parameters: tolerance eps of the Ewald sum [-] in [1e-15, 1e-3] (default 1e-12);
