@@ -15,9 +15,11 @@ set -euo pipefail
 # The example that `run` builds and runs (a target built from examples/<name>.cpp).
 MAIN_EXAMPLE=paper_chain_formation
 
-# What a build needs: compiler, build tools, the libraries tests/examples/benchmarks use.
+# What a build needs: compiler, build tools, the libraries tests/examples/benchmarks use; clang
+# and its runtime libraries (libclang-rt-14-dev: libFuzzer and the sanitizers, only recommended
+# by clang, hence named) for the clang++ header check and the scene-file fuzzer of .ci/run.
 PACKAGES=(cmake g++ ninja-build libeigen3-dev doctest-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev python3-matplotlib)
+          nlohmann-json3-dev python3-matplotlib clang libclang-rt-14-dev)
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir="$root/build/release"
