@@ -48,7 +48,14 @@ inline std::vector<Vec3> random_packing(const Domain& domain, std::span<const do
     }
     bool placed = false;
     for (std::size_t attempt = 0; attempt < options.attempts_per_sphere && !placed; ++attempt) {
-      const Vec3 x(rng.uniform(lo[0], hi[0]), rng.uniform(lo[1], hi[1]), rng.uniform(lo[2], hi[2]));
+      // One draw per statement: the order in which a constructor's arguments are evaluated is
+      // unspecified (g++ goes right to left, clang++ left to right), so Vec3(draw, draw, draw)
+      // gave each compiler other particles. z, y, x is the order g++ used, so seeds keep the
+      // particles they had in g++ builds.
+      const double draw_z = rng.uniform(lo[2], hi[2]);
+      const double draw_y = rng.uniform(lo[1], hi[1]);
+      const double draw_x = rng.uniform(lo[0], hi[0]);
+      const Vec3 x(draw_x, draw_y, draw_z);
       placed = true;
       for (std::size_t m = 0; m < centres.size() && placed; ++m) {
         const double reach = a + radii_m[m] + options.surface_clearance_m;
