@@ -23,5 +23,8 @@ if(TARGET test_robustness)
   target_link_libraries(test_robustness PRIVATE CLI11::CLI11)
 endif()
 
+# libFuzzer targets, only with a compiler that supports them (clang++): tests/fuzz.
+add_subdirectory(fuzz)
+
 # Project-level checks (headers alone, consumer projects): cmake/checks.cmake, if present.
 include(${PROJECT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
