@@ -2,13 +2,15 @@
 //
 //   BM_ContactPairKernel:  one pair_force evaluation of an oblique, sliding, spinning contact with
 //                          its history; items = evaluations
-//   BM_ContactPairLoop:    the law over every candidate pair of a dense random packing (10 um
-//                          iron spheres, polydisperse 8-12 um, packing fraction 0.36, about half
-//                          a contact per sphere), the kinematics built per pair as the
+//   BM_ContactPairLoop:    the law over every candidate pair of a dense random packing
+//                          (pay_only/contact_scene.hpp: iron spheres, diameters 8-12 um, packing
+//                          fraction 0.36, about half a contact per sphere), the kinematics built per pair as the
 //                          Simulation's pair loop does, forces and torques accumulated;
 //                          items = candidate pairs
 //   BM_ContactStep:        a whole velocity Verlet step of that packing through the Simulation
 //                          (Verlet list with a 1 um skin); items = particles
+#include "pay_only/contact_scene.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
@@ -78,41 +80,9 @@ void BM_ContactPairKernel(benchmark::State& state) {
 }
 BENCHMARK(BM_ContactPairKernel);
 
-struct Packing {
-  Domain domain;
-  Particles particles;
-};
-
-/// Polydisperse spheres placed by random sequential addition at radii 10% smaller, then given
-/// their radii: overlapping contacts at packing fraction 0.36. Random velocities and spins.
-Packing dense_packing(std::size_t n) {
-  Random rng(11);
-  std::vector<double> radii(n), shrunk(n);
-  double volume = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    radii[k] = rng.uniform(4e-6, 6e-6);
-    shrunk[k] = radii[k] / 1.1;
-    volume += 4.0 / 3.0 * constants::pi * std::pow(radii[k], 3);
-  }
-  const double length = std::cbrt(volume / 0.36);
-  Domain box{Vec3::Zero(), Vec3::Constant(length), {true, true, true}};
-  const std::vector<Vec3> centres = random_packing(box, shrunk, RandomPackingOptions{.seed = 3});
-  Particles p;
-  for (std::size_t k = 0; k < n; ++k) {
-    p.add({.position_m = centres[k],
-           .velocity_m_s =
-               Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)),
-           .angular_velocity_rad_s =
-               Vec3(rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)),
-           .radius_m = radii[k],
-           .density_kg_m3 = 7870});
-  }
-  return {box, std::move(p)};
-}
-
 void BM_ContactPairLoop(benchmark::State& state) {
   const auto law = table1();
-  Packing scene = dense_packing(static_cast<std::size_t>(state.range(0)));
+  pay_only::Scene scene = pay_only::contact_scene(static_cast<std::size_t>(state.range(0)));
   const Particles& p = scene.particles;
   neighbour::CellList cells;
   cells.update(p, scene.domain, law.interaction_gap(p));
@@ -123,30 +93,10 @@ void BM_ContactPairLoop(benchmark::State& state) {
   StepContext ctx;
   ctx.dt_s = 1e-7;
   ctx.flags = &flags;
-  const auto x = p.position();
-  const auto v = p.velocity();
-  const auto w = p.angular_velocity();
-  const auto r = p.radius();
-  const auto m = p.mass();
   for (auto _ : state) {
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const Index i = pairs[q].i, j = pairs[q].j;
-      PairKinematics k;
-      k.i = i;
-      k.j = j;
-      k.separation_m = scene.domain.minimum_image(x[j] - x[i]);
-      k.distance_m = k.separation_m.norm();
-      k.normal = k.separation_m / k.distance_m;
-      k.radius_i_m = r[i];
-      k.radius_j_m = r[j];
-      k.overlap_m = r[i] + r[j] - k.distance_m;
-      k.velocity_i_m_s = v[i];
-      k.velocity_j_m_s = v[j];
-      k.angular_velocity_i_rad_s = w[i];
-      k.angular_velocity_j_rad_s = w[j];
-      k.effective_radius_m = r[i] * r[j] / (r[i] + r[j]);
-      k.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
-      k.particles = &p;
+      const PairKinematics k = pay_only::pair_kinematics(p, scene.domain, i, j);
       const PairResult result = law.pair_force(k, histories[q], ctx);
       force[i] += result.force_i_N;
       force[j] -= result.force_i_N;
@@ -163,7 +113,7 @@ void BM_ContactPairLoop(benchmark::State& state) {
 BENCHMARK(BM_ContactPairLoop)->Arg(1000)->Arg(4000);
 
 void BM_ContactStep(benchmark::State& state) {
-  Packing scene = dense_packing(static_cast<std::size_t>(state.range(0)));
+  pay_only::Scene scene = pay_only::contact_scene(static_cast<std::size_t>(state.range(0)));
   const std::size_t n = scene.particles.size();
   using Search = neighbour::VerletList<neighbour::CellList>;
   Simulation<VelocityVerlet, Search, Forces<contact::LinearSpringDashpot>> sim{

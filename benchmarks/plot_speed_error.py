@@ -52,11 +52,11 @@ def main():
         ax.annotate("LAMMPS " + r["peer"], (float(r["s_per_simulated_ms"]), float(r["rms_force_error"])), fontsize=6,
                     color="r", xytext=(3, -8), textcoords="offset points")
     ax.axhline(1e-3, color="grey", linestyle=":", linewidth=1)
-    ax.axvline(0.1, color="grey", linestyle=":", linewidth=1)
-    ax.text(0.1, 1.2e-3, " target 1: 1e-3 at 10 s / 10 ms", fontsize=7, color="grey")
+    ax.axvline(1.0, color="grey", linestyle=":", linewidth=1)
+    ax.text(1.0, 1.2e-3, " target 1: 1e-3 at 1 s per ms (wall, 2 cores)", fontsize=7, color="grey")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("wall seconds per simulated millisecond (one core)")
+    ax.set_xlabel("CPU seconds per simulated millisecond (one thread)")
     ax.set_ylabel("RMS magnetic force error vs converged solve")
     window = data[0]["window_ms"] if data else "?"
     ax.set_title(f"Paper scene (0.3 T, 362 spheres): error against cost, {window} ms windows")

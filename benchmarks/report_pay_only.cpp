@@ -58,34 +58,13 @@ struct HandWritten {
     ctx.dt_s = dt_s;
     ctx.flags = &flags;
     ctx.domain = &box;
-    const auto x = p.position();
-    const auto v = p.velocity();
-    const auto w = p.angular_velocity();
     const auto r = p.radius();
-    const auto m = p.mass();
     const auto pairs = list.pairs();
     const double gap_m = law.interaction_gap(p);
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const Index i = pairs[q].i, j = pairs[q].j;
-      PairKinematics k;
-      k.i = i;
-      k.j = j;
-      k.id_i = id[i];
-      k.id_j = id[j];
-      k.separation_m = box.minimum_image(x[j] - x[i]);
-      k.distance_m = k.separation_m.norm();
-      k.radius_i_m = r[i];
-      k.radius_j_m = r[j];
+      const PairKinematics k = pay_only::pair_kinematics(p, box, i, j);
       if (k.distance_m > r[i] + r[j] + gap_m) continue;  // out of the law's range
-      k.normal = k.separation_m / k.distance_m;
-      k.overlap_m = r[i] + r[j] - k.distance_m;
-      k.velocity_i_m_s = v[i];
-      k.velocity_j_m_s = v[j];
-      k.angular_velocity_i_rad_s = w[i];
-      k.angular_velocity_j_rad_s = w[j];
-      k.effective_radius_m = r[i] * r[j] / (r[i] + r[j]);
-      k.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
-      k.particles = &p;
       const PairResult result = law.pair_force(k, history[q], ctx);
       f[i] += result.force_i_N;
       f[j] -= result.force_i_N;

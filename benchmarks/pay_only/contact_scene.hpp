@@ -8,6 +8,7 @@
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/core/constants.hpp>
 #include <mrfluid/core/domain.hpp>
+#include <mrfluid/core/interaction.hpp>
 #include <mrfluid/core/particles.hpp>
 #include <mrfluid/core/random.hpp>
 #include <mrfluid/core/random_packing.hpp>
@@ -55,7 +56,34 @@ inline Scene contact_scene(std::size_t n) {
   return {box, std::move(p)};
 }
 
-/// Wall time per step [us] of the scene through mrfluid::Simulation, built in a translation unit
+/// The kinematics of candidate pair (i, j), built as the Simulation's pair loop builds them.
+inline mrfluid::PairKinematics pair_kinematics(const mrfluid::Particles& p, const mrfluid::Domain& box, mrfluid::Index i,
+                                               mrfluid::Index j) {
+  const auto x = p.position();
+  const auto r = p.radius();
+  const auto m = p.mass();
+  mrfluid::PairKinematics k;
+  k.i = i;
+  k.j = j;
+  k.id_i = p.id()[i];
+  k.id_j = p.id()[j];
+  k.separation_m = box.minimum_image(x[j] - x[i]);
+  k.distance_m = k.separation_m.norm();
+  k.normal = k.separation_m / k.distance_m;
+  k.radius_i_m = r[i];
+  k.radius_j_m = r[j];
+  k.overlap_m = r[i] + r[j] - k.distance_m;
+  k.velocity_i_m_s = p.velocity()[i];
+  k.velocity_j_m_s = p.velocity()[j];
+  k.angular_velocity_i_rad_s = p.angular_velocity()[i];
+  k.angular_velocity_j_rad_s = p.angular_velocity()[j];
+  k.effective_radius_m = r[i] * r[j] / (r[i] + r[j]);
+  k.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
+  k.particles = &p;
+  return k;
+}
+
+/// CPU time per step [us] of the scene through mrfluid::Simulation, built in a translation unit
 /// that includes every physics folder (full_build.cpp) or only core/, contact/, integrate/ and
 /// neighbour/ (lean_build.cpp). Each TU wraps the law in its own type, so each times its own
 /// instantiation. Also returns the kinetic energy at the end [J] (the runs must agree).

@@ -6,6 +6,9 @@
 #
 #   benchmarks/peers/run_peers.sh [build dir = build] [steps = 1000] [seed = 1] [points.csv]
 #
+# The contact scenes run 10 x steps (they are cheap, and the CPU clock of a whole peer process
+# resolves 1 ms).
+#
 # With points.csv, the LAMMPS dipole rows are also written there (peer, s_per_simulated_ms at
 # dt = 1e-7 s, rms_force_error) for benchmarks/plot_speed_error.py.
 #
@@ -62,12 +65,17 @@ if have lmp; then
 fi
 error_of() { [ -f "forces.$1.dump" ] && /usr/bin/python3 "$here/force_error.py" forces.reference.dump "forces.$1.dump" | awk '{printf "%.2g", $2}' || echo "-"; }
 
+dipole_steps=$steps
+steps=$((10 * dipole_steps))
+warmup=$((steps / 10))
 for shear in 0 1; do
   scene=$([ $shear = 0 ] && echo contacts_still || echo contacts_shear)
   us=$(ours_us "$scene")
   have lmp && row "$scene" "LAMMPS gran/hooke/history" "$(lammps_contacts $shear)" "$scene" "$us" "-"
   have liggghts && row "$scene" "LIGGGHTS hooke/stiffness" "$(liggghts_contacts $shear)" "$scene" "$us" "-"
 done
+steps=$dipole_steps
+warmup=$((steps / 10))
 if have lmp; then
   cut=$(lammps_dipoles none 0 0 0 0 cut)
   row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "$cut" dipoles_cutoff "$(ours_us dipoles_cutoff)" "$(error_of cut)"
@@ -82,7 +90,7 @@ fi
 paper=$(ours_us paper)
 paper1=$(ours_us paper_k1)
 
-echo "paper scene, seed $seed, $steps steps (after $warmup warm-up steps), one core, CPU time per step, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "paper scene, seed $seed, $((10 * steps)) (contacts) and $steps (dipoles) steps after a tenth as many warm-up steps, one core, CPU time per step, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
 printf "| %s | %s | %s | %s | %s | %s | %s |\n" scene peer "peer us/step" "ours (mode)" "ours us/step" "peer / ours" "peer RMS force error"
 printf "|---|---|---|---|---|---|---|\n"
 for r in "${rows[@]}"; do
@@ -96,6 +104,6 @@ if [ -n "$points" ]; then
   echo "peer,s_per_simulated_ms,rms_force_error" > "$points"
   for r in "${rows[@]}"; do
     IFS='|' read -r scene peer pus mode mus err <<< "$r"
-    [ "$scene" = dipoles ] && echo "${peer#LAMMPS },$(awk -v a="$pus" 'BEGIN{print a * 0.01}'),$err" >> "$points"
+    [ "$scene" = dipoles ] && echo "\"${peer#LAMMPS }\",$(awk -v a="$pus" 'BEGIN{print a * 0.01}'),$err" >> "$points"
   done
 fi
