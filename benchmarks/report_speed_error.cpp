@@ -10,7 +10,7 @@
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
 //                       per simulated millisecond
 //   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
-//                       five snapshots of each run (steps not aligned with K), F_held the magnetic
+//                       25 snapshots of each run (a stride coprime with K: all phases of K), F_held the magnetic
 //                       forces the run holds at that step, F_ref a fresh solve on that
 //                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
 //                       (2.8e-6 from the direct Ewald sum, docs/long_range_report.md). Includes
@@ -86,7 +86,10 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
   std::vector<Vec3> held;
   auto sim = paper::make_variant(std::move(sum), k, &held);
   const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
-  const std::uint64_t measure_every = std::max<std::uint64_t>(1, steps / 5) + 3;  // walks through the phases of K
+  // About 25 snapshots per run at a stride coprime with 2 and 5 (so with every K swept), so that
+  // they sample the phases of the magnetic interval evenly.
+  std::uint64_t measure_every = std::max<std::uint64_t>(1, steps / 25);
+  while (measure_every % 2 == 0 || measure_every % 5 == 0) ++measure_every;
   const double cluster_every_s = o.window_ms * 1e-3 / (kClusterPoints - 1);
   const double energy0 = sim.energy().total_J();
   Run r;
