@@ -56,10 +56,11 @@ class SlabEwaldTable {
     const std::size_t nodes = stride_z_ * (cells_[2] + 1);
     nodes_.resize(nodes);
     for (std::size_t iz = 0; iz <= cells_[2]; ++iz) {
-      const SlabEwald::HeightFactors factors = ewald.height_factors(iz * spacing_[2]);
+      const SlabEwald::HeightFactors factors = ewald.height_factors(static_cast<double>(iz) * spacing_[2]);
       for (std::size_t iy = 0; iy <= cells_[1]; ++iy) {
         for (std::size_t ix = 0; ix <= cells_[0]; ++ix) {
-          const Vec3 d(ix * spacing_[0], iy * spacing_[1], iz * spacing_[2]);
+          const Vec3 d(static_cast<double>(ix) * spacing_[0], static_cast<double>(iy) * spacing_[1],
+                       static_cast<double>(iz) * spacing_[2]);
           Mat3 t;
           TensorGradient g;
           ewald.remainder(d, factors, t, &g);
