@@ -8,6 +8,8 @@
 // wall and carry the same loads, in the same field (the paper's magnets, unchanged), at a
 // quarter of the particles.
 #pragma once
+#include "../../examples/paper_physics.hpp"
+
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/contact/plane_walls.hpp>
 #include <mrfluid/core/random_packing.hpp>
@@ -34,16 +36,16 @@ namespace hard_cases {
 
 using namespace mrfluid;
 
-// Table 1 of Tsujimoto et al. 2025 (the values of examples/paper_physics.hpp).
-inline constexpr double kRadius_m = 5e-6;
-inline constexpr double kIronDensity_kg_m3 = 7870.0;
-inline constexpr double kIronPermeability = 3000.0;
-inline constexpr double kOilDensity_kg_m3 = 828.5;
-inline constexpr double kOilViscosity_Pa_s = 0.01;
-inline constexpr double kTableStiffness_N_m = 3.0;
-inline constexpr double kTableDamping_N_s_m = 1e-6;
-inline constexpr double kTableFriction = 0.5;
-inline constexpr double kTableTimeStep_s = 1e-7;
+// Table 1 of Tsujimoto et al. 2025, from the paper scenes' own configuration.
+inline constexpr double kRadius_m = paper::Config::radius_m;
+inline constexpr double kIronDensity_kg_m3 = paper::Config::particle_density_kg_m3;
+inline constexpr double kIronPermeability = paper::Config::relative_permeability;
+inline constexpr double kOilDensity_kg_m3 = paper::Config::fluid_density_kg_m3;
+inline constexpr double kOilViscosity_Pa_s = paper::Config::viscosity_Pa_s;
+inline constexpr double kTableStiffness_N_m = 3.0;  // paper::Config's default contact_stiffness_N_m
+inline constexpr double kTableDamping_N_s_m = paper::Config::damping_N_s_m;
+inline constexpr double kTableFriction = paper::Config::friction;
+inline constexpr double kTableTimeStep_s = 1e-7;  // paper::Config's default time_step_s
 
 /// Table 1's contact law with the stiffness k_n = k_s = k [N/m].
 inline contact::SpringDashpotParameters table1_contact(double stiffness_N_m = kTableStiffness_N_m) {
@@ -76,8 +78,9 @@ struct StrongFieldConfig {
 };
 
 template <class Law>
-using StrongFieldMagnetics = magnetic::MutualDipoles<magnetic::CuboidMagnets, Law,
-                                                     magnetic::SlabEwaldSum<magnetic::VolumeAveragedDipole>>;
+using StrongFieldMagnetics =
+    magnetic::MutualDipoles<magnetic::CuboidMagnets, Law,
+                            magnetic::SlabEwaldSum<magnetic::VolumeAveragedDipole>>;
 using Detector = magnetic::RunawayOverlapDetector<>;
 template <class Law>
 using StrongFieldPhysics =
@@ -101,24 +104,28 @@ StrongFieldSimulation<Law> make_strong_field_scene(const StrongFieldConfig& c, L
   const auto spring = table1_contact(c.stiffness_N_m);
   const std::vector<double> radii(static_cast<std::size_t>(c.particles()), kRadius_m);
   Particles particles;
-  for (const Vec3& x : random_packing(box, radii, {.seed = c.seed, .surface_clearance_m = 0.05 * kRadius_m})) {
-    particles.add({.position_m = x, .radius_m = kRadius_m, .density_kg_m3 = kIronDensity_kg_m3,
+  for (const Vec3& x :
+       random_packing(box, radii, {.seed = c.seed, .surface_clearance_m = 0.05 * kRadius_m})) {
+    particles.add({.position_m = x,
+                   .radius_m = kRadius_m,
+                   .density_kg_m3 = kIronDensity_kg_m3,
                    .relative_permeability = kIronPermeability});
   }
-  StrongFieldPhysics<Law> physics{
-      contact::LinearSpringDashpot{spring},
-      contact::PlaneWalls{spring, box},
-      fluid::SchillerNaumannDrag<>{kOil},
-      fluid::AddedMass<>{kOil},
-      fluid::RotationalDrag<>{kOil},
-      Slow<StrongFieldMagnetics<Law>>{StrongFieldMagnetics<Law>{
-          magnetic::paper_magnets(c.polarization_T), std::move(law), magnetic::MutualSolverParameters{}}},
-      Detector{{.overlap_fraction_threshold = c.overlap_threshold,
-                .stop_on_runaway = c.stop_on_runaway,
-                .check_every_steps = c.check_every_steps,
-                .contact_damping_N_s_m = kTableDamping_N_s_m,
-                .contact_stiffness_N_m = c.stiffness_N_m}}};
-  SimulationOptions options{.time_step_s = c.time_step_s, .slow_interval_steps = c.magnetic_interval};
+  StrongFieldPhysics<Law> physics{contact::LinearSpringDashpot{spring},
+                                  contact::PlaneWalls{spring, box},
+                                  fluid::SchillerNaumannDrag<>{kOil},
+                                  fluid::AddedMass<>{kOil},
+                                  fluid::RotationalDrag<>{kOil},
+                                  Slow<StrongFieldMagnetics<Law>>{StrongFieldMagnetics<Law>{
+                                      magnetic::paper_magnets(c.polarization_T), std::move(law),
+                                      magnetic::MutualSolverParameters{}}},
+                                  Detector{{.overlap_fraction_threshold = c.overlap_threshold,
+                                            .stop_on_runaway = c.stop_on_runaway,
+                                            .check_every_steps = c.check_every_steps,
+                                            .contact_damping_N_s_m = kTableDamping_N_s_m,
+                                            .contact_stiffness_N_m = c.stiffness_N_m}}};
+  SimulationOptions options{.time_step_s = c.time_step_s,
+                            .slow_interval_steps = c.magnetic_interval};
   options.warnings = std::move(warnings);
   return StrongFieldSimulation<Law>{std::move(particles), box, std::move(physics), options,
                                     neighbour::VerletList<>{0.1 * kRadius_m}};

@@ -85,7 +85,8 @@ Outcome solve(const Particles& p, const Domain& d, MutualSolver solver, Law law,
   o.converged = r.converged;
   // The caps: conjugate-gradient iterations per linear solve, Newton iterations per evaluation.
   CHECK(r.newton_iterations <= params.max_newton_iterations);
-  CHECK(r.iterations <= params.max_iterations * (Law::is_linear ? 1 : params.max_newton_iterations));
+  CHECK(r.iterations <=
+        params.max_iterations * (Law::is_linear ? 1 : params.max_newton_iterations));
   return o;
 }
 
@@ -106,26 +107,31 @@ bool documented(const std::string& cause) {
 
 /// One row of the outcome table, checked against the bound or the documented error.
 template <class Law, class Sum>
-void check_case(const char* shape, const Particles& p, const Domain& d, double fraction, const char* kernel,
-                bool regularised, const char* sum_name, Sum sum, const char* law_name, Law law) {
+void check_case(const char* shape, const Particles& p, const Domain& d, double fraction,
+                const char* kernel, bool regularised, const char* sum_name, Sum sum,
+                const char* law_name, Law law) {
   const double beta = (3000.0 - 1.0) / (3000.0 + 2.0);
   for (MutualSolver solver : {MutualSolver::direct, MutualSolver::conjugate_gradient}) {
     const Outcome o = solve(p, d, solver, law, sum);
     const bool saturating = !Law::is_linear;
-    MESSAGE(std::string(shape) << " at " << fraction << " of contact, " << std::string(kernel) << ", "
-                               << std::string(sum_name) << ", " << std::string(law_name) << ", "
-                  << std::string(solver == MutualSolver::direct ? "direct" : "CG") << ": "
-                  << (o.error ? "error: " + o.cause
-                              : "converged, rms |m| / (alpha H0) = " + std::to_string(o.rms_moment_ratio) +
-                                    ", max " + std::to_string(o.max_moment_ratio))
-                  << " (" << o.iterations << " CG, " << o.newton_iterations << " Newton iterations)");
+    MESSAGE(std::string(shape)
+            << " at " << fraction << " of contact, " << std::string(kernel) << ", "
+            << std::string(sum_name) << ", " << std::string(law_name) << ", "
+            << std::string(solver == MutualSolver::direct ? "direct" : "CG") << ": "
+            << (o.error
+                    ? "error: " + o.cause
+                    : "converged, rms |m| / (alpha H0) = " + std::to_string(o.rms_moment_ratio) +
+                          ", max " + std::to_string(o.max_moment_ratio))
+            << " (" << o.iterations << " CG, " << o.newton_iterations << " Newton iterations)");
     if (o.error) {
       CHECK(documented(o.cause));
       CHECK_FALSE(o.converged);
     } else {
       CHECK(o.converged);
       if (regularised) CHECK(o.rms_moment_ratio <= 1.0 / (1.0 - beta));
-      if (saturating) CHECK(o.max_moment_ratio * alpha(kA, 3000.0) * kH0 < kMs * 4.0 / 3.0 * kPi * std::pow(kA, 3));
+      if (saturating)
+        CHECK(o.max_moment_ratio * alpha(kA, 3000.0) * kH0 <
+              kMs * 4.0 / 3.0 * kPi * std::pow(kA, 3));
     }
     // The regularised system is positive definite for every configuration: it must converge.
     if (regularised) CHECK_FALSE(o.error);
@@ -137,24 +143,27 @@ void check_case(const char* shape, const Particles& p, const Domain& d, double f
 
 }  // namespace
 
-TEST_CASE("collapsed clusters, isolated: converged and bounded, or the documented error; never NaN") {
+TEST_CASE(
+    "collapsed clusters, isolated: converged and bounded, or the documented error; never NaN") {
   for (const double fraction : {0.9, 0.5}) {
     for (const bool is_block : {true, false}) {
       const Particles p = is_block ? block(fraction) : chain(fraction, 30);
       const char* shape = is_block ? "3x3x3 block" : "chain of 30";
-      check_case(shape, p, kOpen, fraction, "point dipoles", false, "isolated", IsolatedSum<PointDipole>{},
-                 "linear", LinearMagnetization{});
-      check_case(shape, p, kOpen, fraction, "point dipoles", false, "isolated", IsolatedSum<PointDipole>{},
-                 "saturating", FrohlichKennelly{});
-      check_case(shape, p, kOpen, fraction, "volume-averaged", true, "isolated", IsolatedSum<VolumeAveragedDipole>{},
-                 "linear", LinearMagnetization{});
-      check_case(shape, p, kOpen, fraction, "volume-averaged", true, "isolated", IsolatedSum<VolumeAveragedDipole>{},
-                 "saturating", FrohlichKennelly{});
+      check_case(shape, p, kOpen, fraction, "point dipoles", false, "isolated",
+                 IsolatedSum<PointDipole>{}, "linear", LinearMagnetization{});
+      check_case(shape, p, kOpen, fraction, "point dipoles", false, "isolated",
+                 IsolatedSum<PointDipole>{}, "saturating", FrohlichKennelly{});
+      check_case(shape, p, kOpen, fraction, "volume-averaged", true, "isolated",
+                 IsolatedSum<VolumeAveragedDipole>{}, "linear", LinearMagnetization{});
+      check_case(shape, p, kOpen, fraction, "volume-averaged", true, "isolated",
+                 IsolatedSum<VolumeAveragedDipole>{}, "saturating", FrohlichKennelly{});
     }
   }
 }
 
-TEST_CASE("collapsed clusters in the paper's periodic cell (slab Ewald): converged and bounded, or the documented error") {
+TEST_CASE(
+    "collapsed clusters in the paper's periodic cell (slab Ewald): converged and bounded, or the "
+    "documented error") {
   // Each sum's lattice table built once (prepare) and shared by its copies.
   const auto regularised = with_lattice(SlabEwaldSum<VolumeAveragedDipole>{});
   const auto point = with_lattice(SlabEwaldSum<PointDipole>{});
@@ -164,10 +173,10 @@ TEST_CASE("collapsed clusters in the paper's periodic cell (slab Ewald): converg
       const char* shape = is_block ? "3x3x3 block" : "chain of 10 across the gap";
       check_case(shape, p, kSlab, fraction, "point dipoles", false, "slab Ewald", point, "linear",
                  LinearMagnetization{});
-      check_case(shape, p, kSlab, fraction, "volume-averaged", true, "slab Ewald", regularised, "linear",
-                 LinearMagnetization{});
-      check_case(shape, p, kSlab, fraction, "volume-averaged", true, "slab Ewald", regularised, "saturating",
-                 FrohlichKennelly{});
+      check_case(shape, p, kSlab, fraction, "volume-averaged", true, "slab Ewald", regularised,
+                 "linear", LinearMagnetization{});
+      check_case(shape, p, kSlab, fraction, "volume-averaged", true, "slab Ewald", regularised,
+                 "saturating", FrohlichKennelly{});
     }
   }
 }
@@ -178,34 +187,45 @@ TEST_CASE("collapsed clusters: the iteration caps end a slow solve with the docu
   MutualSolverParameters capped;
   capped.max_iterations = 3;
   capped.relative_tolerance = 1e-12;
-  const Outcome linear = solve(block(0.5), kOpen, MutualSolver::conjugate_gradient, LinearMagnetization{},
-                               IsolatedSum<VolumeAveragedDipole>{}, capped);
+  const Outcome linear = solve(block(0.5), kOpen, MutualSolver::conjugate_gradient,
+                               LinearMagnetization{}, IsolatedSum<VolumeAveragedDipole>{}, capped);
   CHECK(linear.error);
-  CHECK(linear.cause.find("conjugate-gradient solve did not converge within max_iterations") != std::string::npos);
+  CHECK(linear.cause.find("conjugate-gradient solve did not converge within max_iterations") !=
+        std::string::npos);
   CHECK(linear.iterations == 3);
   capped.max_newton_iterations = 2;
   capped.max_iterations = 1000;
-  const Outcome newton = solve(block(0.5), kOpen, MutualSolver::conjugate_gradient, FrohlichKennelly{},
-                               IsolatedSum<VolumeAveragedDipole>{}, capped);
+  const Outcome newton = solve(block(0.5), kOpen, MutualSolver::conjugate_gradient,
+                               FrohlichKennelly{}, IsolatedSum<VolumeAveragedDipole>{}, capped);
   CHECK(newton.error);
-  CHECK(newton.cause.find("Newton solve did not converge within max_newton_iterations") != std::string::npos);
+  CHECK(newton.cause.find("Newton solve did not converge within max_newton_iterations") !=
+        std::string::npos);
   CHECK(newton.newton_iterations == 2);
 }
 
-TEST_CASE("collapsed clusters in a Simulation: point dipoles past the catastrophe stop it at step 0 with the cause") {
+TEST_CASE(
+    "collapsed clusters in a Simulation: point dipoles past the catastrophe stop it at step 0 with "
+    "the cause") {
   using Model = MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<PointDipole>>;
   using Physics = Forces<Model>;
   using Sim = Simulation<VelocityVerlet, neighbour::AllPairs, Physics>;
-  CHECK_THROWS_WITH_AS(Sim(block(0.5), kOpen, Physics{Model{UniformField(Vec3(0, 0, kH0))}}, {.time_step_s = 1e-7}),
-                       doctest::Contains("step 0"), SimulationError);
-  CHECK_THROWS_WITH_AS(Sim(block(0.5), kOpen, Physics{Model{UniformField(Vec3(0, 0, kH0))}}, {.time_step_s = 1e-7}),
-                       doctest::Contains("not positive definite"), SimulationError);
+  CHECK_THROWS_WITH_AS(
+      Sim(block(0.5), kOpen, Physics{Model{UniformField(Vec3(0, 0, kH0))}}, {.time_step_s = 1e-7}),
+      doctest::Contains("step 0"), SimulationError);
+  CHECK_THROWS_WITH_AS(
+      Sim(block(0.5), kOpen, Physics{Model{UniformField(Vec3(0, 0, kH0))}}, {.time_step_s = 1e-7}),
+      doctest::Contains("not positive definite"), SimulationError);
   // The regularised kernel holds the same block.
-  using Regularised = MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<VolumeAveragedDipole>>;
+  using Regularised =
+      MutualDipoles<UniformField, LinearMagnetization, IsolatedSum<VolumeAveragedDipole>>;
   using RPhysics = Forces<Regularised>;
   Simulation<VelocityVerlet, neighbour::AllPairs, RPhysics> sim{
-      block(0.5), kOpen, RPhysics{Regularised{UniformField(Vec3(0, 0, kH0))}}, {.time_step_s = 1e-9}};
+      block(0.5),
+      kOpen,
+      RPhysics{Regularised{UniformField(Vec3(0, 0, kH0))}},
+      {.time_step_s = 1e-9}};
   sim.run(10);
   CHECK(sim.forces().get<0>().last_solve().converged);
-  for (Index i = 0; i < sim.particles().size(); ++i) CHECK(sim.particles().position()[i].allFinite());
+  for (Index i = 0; i < sim.particles().size(); ++i)
+    CHECK(sim.particles().position()[i].allFinite());
 }

@@ -26,23 +26,33 @@ constexpr double kCell_m = 1e-4;
 const Domain kPaperCell{Vec3::Zero(), Vec3::Constant(kCell_m), {true, true, false}};
 
 using PaperMagnetics = StrongFieldMagnetics<magnetic::LinearMagnetization>;
-using PaperPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<>,
-                            fluid::AddedMass<>, fluid::RotationalDrag<>, PaperMagnetics, Detector>;
+using PaperPhysics =
+    Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<>,
+           fluid::AddedMass<>, fluid::RotationalDrag<>, PaperMagnetics, Detector>;
 using PaperSim = Simulation<VelocityVerlet, neighbour::VerletList<>, PaperPhysics>;
 
 PaperPhysics paper_physics(const Domain& box, double polarization_T = 0.3) {
   const auto law = table1_contact();
-  return PaperPhysics{contact::LinearSpringDashpot{law}, contact::PlaneWalls{law, box},
-                      fluid::SchillerNaumannDrag<>{kOil},    fluid::AddedMass<>{kOil},
-                      fluid::RotationalDrag<>{kOil},         PaperMagnetics{magnetic::paper_magnets(polarization_T)},
+  return PaperPhysics{contact::LinearSpringDashpot{law},
+                      contact::PlaneWalls{law, box},
+                      fluid::SchillerNaumannDrag<>{kOil},
+                      fluid::AddedMass<>{kOil},
+                      fluid::RotationalDrag<>{kOil},
+                      PaperMagnetics{magnetic::paper_magnets(polarization_T)},
                       Detector{}};
 }
 PaperSim paper_sim(Particles p, const Domain& box = kPaperCell) {
-  return PaperSim{std::move(p), box, paper_physics(box), {.time_step_s = kTableTimeStep_s},
+  return PaperSim{std::move(p),
+                  box,
+                  paper_physics(box),
+                  {.time_step_s = kTableTimeStep_s},
                   neighbour::VerletList<>{0.1 * kRadius_m}};
 }
 Index add_iron(Particles& p, const Vec3& x, const Vec3& v = Vec3::Zero()) {
-  return p.add({.position_m = x, .velocity_m_s = v, .radius_m = kRadius_m, .density_kg_m3 = kIronDensity_kg_m3,
+  return p.add({.position_m = x,
+                .velocity_m_s = v,
+                .radius_m = kRadius_m,
+                .density_kg_m3 = kIronDensity_kg_m3,
                 .relative_permeability = kIronPermeability});
 }
 
@@ -67,15 +77,17 @@ TEST_CASE("degenerate: zero particles and one particle run with the paper's phys
   using Isolated = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization,
                                            magnetic::IsolatedSum<magnetic::VolumeAveragedDipole>>;
   const auto magnets = magnetic::paper_magnets(0.3);
-  Simulation<VelocityVerlet, neighbour::AllPairs, Forces<Isolated>> lone{one, kPaperCell, Forces<Isolated>{Isolated{magnets}},
-                                                                         {.time_step_s = kTableTimeStep_s}};
+  Simulation<VelocityVerlet, neighbour::AllPairs, Forces<Isolated>> lone{
+      one, kPaperCell, Forces<Isolated>{Isolated{magnets}}, {.time_step_s = kTableTimeStep_s}};
   const double beta = (kIronPermeability - 1) / (kIronPermeability + 2);
   const double alpha = 4.0 * constants::pi * std::pow(kRadius_m, 3) * beta;
   const Vec3 expected = alpha * magnets.H(one.position()[0]);
   CHECK((lone.particles().magnetic_moment()[0] - expected).norm() <= 1e-12 * expected.norm());
 }
 
-TEST_CASE("degenerate: a particle exactly on a periodic face is wrapped; a contact across the face acts through it") {
+TEST_CASE(
+    "degenerate: a particle exactly on a periodic face is wrapped; a contact across the face acts "
+    "through it") {
   Particles p;
   add_iron(p, Vec3(kCell_m, 5e-5, 5e-5));  // on the upper x face: wraps to x = 0
   const double overlap = 0.01 * 2 * kRadius_m;
@@ -83,7 +95,10 @@ TEST_CASE("degenerate: a particle exactly on a periodic face is wrapped; a conta
   add_iron(p, Vec3(0.0, 0.0, 5e-5));  // on the lower x and y faces: stays, image 0
   using Physics = Forces<contact::LinearSpringDashpot>;
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
-      p, kPaperCell, Physics{contact::LinearSpringDashpot{table1_contact()}}, {.time_step_s = kTableTimeStep_s}};
+      p,
+      kPaperCell,
+      Physics{contact::LinearSpringDashpot{table1_contact()}},
+      {.time_step_s = kTableTimeStep_s}};
   const Particles& s = sim.particles();
   CHECK(s.position()[0].x() == 0.0);
   CHECK(s.image()[0].x() == 1);
@@ -103,17 +118,22 @@ TEST_CASE("degenerate: spheres touching, pressed into, and centred on a wall at 
   using Physics = Forces<contact::PlaneWalls>;
   using Sim = Simulation<VelocityVerlet, neighbour::AllPairs, Physics>;
   Particles p;
-  add_iron(p, Vec3(5e-5, 5e-5, kRadius_m));                  // touching the lower wall
+  add_iron(p, Vec3(5e-5, 5e-5, kRadius_m));                   // touching the lower wall
   add_iron(p, Vec3(2e-5, 2e-5, kCell_m - 0.99 * kRadius_m));  // 1% of a radius into the upper one
-  Sim sim{p, kPaperCell, Physics{contact::PlaneWalls{law, kPaperCell}}, {.time_step_s = kTableTimeStep_s}};
+  Sim sim{p,
+          kPaperCell,
+          Physics{contact::PlaneWalls{law, kPaperCell}},
+          {.time_step_s = kTableTimeStep_s}};
   CHECK(sim.particles().force()[0].norm() == 0.0);
   CHECK(sim.particles().force()[1].z() == relative(-kTableStiffness_N_m * 0.01 * kRadius_m, 1e-9));
   sim.run(100);
   CHECK(all_finite(sim.particles()));
 
   Particles on_wall;
-  add_iron(on_wall, Vec3(5e-5, 5e-5, 0.0));  // centre on the wall: inside the domain, but overlap = R
-  CHECK_THROWS_WITH_AS(Sim(on_wall, kPaperCell, Physics{contact::PlaneWalls{law, kPaperCell}}, {.time_step_s = kTableTimeStep_s}),
+  add_iron(on_wall,
+           Vec3(5e-5, 5e-5, 0.0));  // centre on the wall: inside the domain, but overlap = R
+  CHECK_THROWS_WITH_AS(Sim(on_wall, kPaperCell, Physics{contact::PlaneWalls{law, kPaperCell}},
+                           {.time_step_s = kTableTimeStep_s}),
                        doctest::Contains("particle centre reached a wall"), SimulationError);
 }
 
@@ -141,11 +161,12 @@ TEST_CASE("degenerate: a box thinner than one diameter is a clear error") {
   CHECK_THROWS_WITH_AS(paper_sim(p, thin), doctest::Contains("axis 2"), InvalidArgument);
   // The random placement says so too.
   const std::vector<double> radii(1, kRadius_m);
-  CHECK_THROWS_WITH_AS(random_packing(thin, radii, {}), doctest::Contains("fits between the bounded faces"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(random_packing(thin, radii, {}),
+                       doctest::Contains("fits between the bounded faces"), InvalidArgument);
 }
 
-TEST_CASE("degenerate: a particle that tunnels through a wall is stopped with the step and its id") {
+TEST_CASE(
+    "degenerate: a particle that tunnels through a wall is stopped with the step and its id") {
   // 150 m/s at dt = 1e-7 s: 15 um per step, 1.5 diameters: the wall spring never catches it.
   Particles p;
   add_iron(p, Vec3(5e-5, 5e-5, 5e-5));
@@ -167,11 +188,16 @@ TEST_CASE("degenerate: a particle that tunnels through a wall is stopped with th
   Particles q;
   add_iron(q, Vec3(5e-5, 5e-5, 1.2e-5), Vec3(0, 0, -150.0));
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> walled{
-      q, tall, Physics{contact::PlaneWalls{table1_contact(), {.z_m = 5e-6}, {.z_m = 1.5e-4}}},
+      q,
+      tall,
+      Physics{contact::PlaneWalls{table1_contact(), {.z_m = 5e-6}, {.z_m = 1.5e-4}}},
       {.time_step_s = kTableTimeStep_s}};
   CHECK_THROWS_WITH_AS(walled.run(10), doctest::Contains("step 1"), SimulationError);
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> again{
-      q, tall, Physics{contact::PlaneWalls{table1_contact(), {.z_m = 5e-6}, {.z_m = 1.5e-4}}},
+      q,
+      tall,
+      Physics{contact::PlaneWalls{table1_contact(), {.z_m = 5e-6}, {.z_m = 1.5e-4}}},
       {.time_step_s = kTableTimeStep_s}};
-  CHECK_THROWS_WITH_AS(again.run(10), doctest::Contains("particle centre reached a wall"), SimulationError);
+  CHECK_THROWS_WITH_AS(again.run(10), doctest::Contains("particle centre reached a wall"),
+                       SimulationError);
 }

@@ -34,8 +34,12 @@ struct Sphere {
 constexpr Sphere kSmallIron{"1 um iron", 0.5e-6, kIronDensity_kg_m3};
 constexpr Sphere kLight{"light (rho_f / 100)", 5e-6, kOilDensity_kg_m3 / 100.0};
 
-double mass_kg(const Sphere& s) { return s.density_kg_m3 * 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3); }
-double displaced_mass_kg(const Sphere& s) { return kOilDensity_kg_m3 * 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3); }
+double mass_kg(const Sphere& s) {
+  return s.density_kg_m3 * 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3);
+}
+double displaced_mass_kg(const Sphere& s) {
+  return kOilDensity_kg_m3 * 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3);
+}
 
 /// A constant force and torque on every particle, or +F on particle 0 and -F on particle 1
 /// (pressing them together along x).
@@ -54,7 +58,9 @@ const Domain kOpenBox{Vec3::Constant(-1e-3), Vec3::Constant(1e-3), {false, false
 Particles spheres(const Sphere& s, int n, double spacing_m) {
   Particles p;
   for (int k = 0; k < n; ++k) {
-    p.add({.position_m = Vec3(k * spacing_m, 0, 0), .radius_m = s.radius_m, .density_kg_m3 = s.density_kg_m3});
+    p.add({.position_m = Vec3(k * spacing_m, 0, 0),
+           .radius_m = s.radius_m,
+           .density_kg_m3 = s.density_kg_m3});
   }
   return p;
 }
@@ -72,7 +78,8 @@ double contact_limit_s(double k_N_m, double c_N_s_m, double m_kg) {
 
 }  // namespace
 
-TEST_CASE("stiff drag and light particles, isolated, dt = 1e-7 s: the exact relaxation at every step") {
+TEST_CASE(
+    "stiff drag and light particles, isolated, dt = 1e-7 s: the exact relaxation at every step") {
   for (const Sphere& s : {kSmallIron, kLight}) {
     const std::string name = s.name;
     CAPTURE(name);
@@ -82,19 +89,22 @@ TEST_CASE("stiff drag and light particles, isolated, dt = 1e-7 s: the exact rela
     const double inertia = 0.4 * mass_kg(s) * s.radius_m * s.radius_m;
     const double gamma_rot = 8.0 * kPi * kOilViscosity_Pa_s * std::pow(s.radius_m, 3);
     const double tau_rot = inertia / gamma_rot;
-    MESSAGE(name << ": tau = " << tau << " s, tau_rot = " << tau_rot << " s, dt / tau = " << kTableTimeStep_s / tau);
+    MESSAGE(name << ": tau = " << tau << " s, tau_rot = " << tau_rot
+                 << " s, dt / tau = " << kTableTimeStep_s / tau);
     CHECK(tau < 3.0 * kTableTimeStep_s);
     const double force = 1e-9, torque = 1e-18;
     using Physics = Forces<fluid::StokesDrag<>, fluid::AddedMass<>, fluid::RotationalDrag<>, Push>;
     Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
-        spheres(s, 1, 0.0), kOpenBox,
+        spheres(s, 1, 0.0),
+        kOpenBox,
         Physics{fluid::StokesDrag<>{kOil}, fluid::AddedMass<>{kOil}, fluid::RotationalDrag<>{kOil},
                 Push{Vec3(force, 0, 0), Vec3(0, 0, torque)}},
         {.time_step_s = kTableTimeStep_s}};
     for (int n = 0; n < 50; ++n) {
       sim.step();
       const double t = sim.time_s();
-      REQUIRE(sim.particles().velocity()[0].x() == relative(force / gamma * (1.0 - std::exp(-t / tau)), 1e-12));
+      REQUIRE(sim.particles().velocity()[0].x() ==
+              relative(force / gamma * (1.0 - std::exp(-t / tau)), 1e-12));
       REQUIRE(sim.particles().angular_velocity()[0].z() ==
               relative(torque / gamma_rot * (1.0 - std::exp(-t / tau_rot)), 1e-12));
     }
@@ -106,7 +116,9 @@ TEST_CASE("stiff drag and light particles, isolated, dt = 1e-7 s: the exact rela
   }
 }
 
-TEST_CASE("stiff drag and light particles with the paper's Schiller-Naumann law: the exact terminal speed") {
+TEST_CASE(
+    "stiff drag and light particles with the paper's Schiller-Naumann law: the exact terminal "
+    "speed") {
   for (const Sphere& s : {kSmallIron, kLight}) {
     const std::string name = s.name;
     CAPTURE(name);
@@ -116,12 +128,17 @@ TEST_CASE("stiff drag and light particles with the paper's Schiller-Naumann law:
     for (int it = 0; it < 200; ++it) {
       const double v = 0.5 * (lo + hi);
       const double re = 2.0 * s.radius_m * kOilDensity_kg_m3 * v / kOilViscosity_Pa_s;
-      (6.0 * kPi * kOilViscosity_Pa_s * s.radius_m * v * (1.0 + 0.15 * std::pow(re, 0.687)) < force ? lo : hi) = v;
+      (6.0 * kPi * kOilViscosity_Pa_s * s.radius_m * v * (1.0 + 0.15 * std::pow(re, 0.687)) < force
+           ? lo
+           : hi) = v;
     }
     const double terminal = 0.5 * (lo + hi);
     using Physics = Forces<fluid::SchillerNaumannDrag<>, fluid::AddedMass<>, Push>;
     Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
-        spheres(s, 1, 0.0), kOpenBox, Physics{fluid::SchillerNaumannDrag<>{kOil}, fluid::AddedMass<>{kOil}, Push{Vec3(force, 0, 0)}},
+        spheres(s, 1, 0.0),
+        kOpenBox,
+        Physics{fluid::SchillerNaumannDrag<>{kOil}, fluid::AddedMass<>{kOil},
+                Push{Vec3(force, 0, 0)}},
         {.time_step_s = kTableTimeStep_s}};
     double fastest = 0.0;
     for (int n = 0; n < 100; ++n) {  // 10 us: over 40 relaxation times
@@ -130,13 +147,15 @@ TEST_CASE("stiff drag and light particles with the paper's Schiller-Naumann law:
     }
     const double final_speed = sim.particles().velocity()[0].x();
     MESSAGE(name << ": terminal speed " << terminal << " m/s (Re = "
-                   << 2.0 * s.radius_m * kOilDensity_kg_m3 * terminal / kOilViscosity_Pa_s << ")");
+                 << 2.0 * s.radius_m * kOilDensity_kg_m3 * terminal / kOilViscosity_Pa_s << ")");
     CHECK(fastest <= terminal * (1.0 + 1e-6));  // no overshoot at dt > tau
     CHECK(final_speed == relative(terminal, 1e-10));
   }
 }
 
-TEST_CASE("stiff drag and light particles in contact: Table 1's spring refused; an accepted spring holds the static overlap") {
+TEST_CASE(
+    "stiff drag and light particles in contact: Table 1's spring refused; an accepted spring holds "
+    "the static overlap") {
   for (const Sphere& s : {kSmallIron, kLight}) {
     const std::string name = s.name;
     CAPTURE(name);
@@ -146,14 +165,16 @@ TEST_CASE("stiff drag and light particles in contact: Table 1's spring refused; 
                            fluid::RotationalDrag<>, Push>;
     using Sim = Simulation<VelocityVerlet, neighbour::AllPairs, Physics>;
     auto physics = [&](const contact::SpringDashpotParameters& law, double push_N) {
-      return Physics{contact::LinearSpringDashpot{law}, fluid::StokesDrag<>{kOil}, fluid::AddedMass<>{kOil},
-                     fluid::RotationalDrag<>{kOil}, Push{Vec3(push_N, 0, 0), Vec3::Zero(), true}};
+      return Physics{contact::LinearSpringDashpot{law}, fluid::StokesDrag<>{kOil},
+                     fluid::AddedMass<>{kOil}, fluid::RotationalDrag<>{kOil},
+                     Push{Vec3(push_N, 0, 0), Vec3::Zero(), true}};
     };
     // Table 1's spring: the test's limit is far below 1e-7 s, and the Simulation refuses it.
     const double table_limit = contact_limit_s(kTableStiffness_N_m, kTableDamping_N_s_m, m);
     MESSAGE(name << ", Table 1's spring: allowed dt " << safety * table_limit << " s");
     CHECK(safety * table_limit < kTableTimeStep_s);
-    CHECK_THROWS_WITH_AS(Sim(spheres(s, 2, d), kOpenBox, physics(table1_contact(), 0.0), {.time_step_s = kTableTimeStep_s}),
+    CHECK_THROWS_WITH_AS(Sim(spheres(s, 2, d), kOpenBox, physics(table1_contact(), 0.0),
+                             {.time_step_s = kTableTimeStep_s}),
                          doctest::Contains("time_step_s"), InvalidArgument);
 
     // Undamped (c = 0) spring: limit 2 / omega_t, so k_max = m_t (2 safety / dt)^2.
@@ -164,13 +185,15 @@ TEST_CASE("stiff drag and light particles in contact: Table 1's spring refused; 
       law.tangential_damping_N_s_m = 0.0;
       return law;
     };
-    CHECK_THROWS_AS(Sim(spheres(s, 2, d), kOpenBox, physics(spring(1.001 * k_max), 0.0), {.time_step_s = kTableTimeStep_s}),
+    CHECK_THROWS_AS(Sim(spheres(s, 2, d), kOpenBox, physics(spring(1.001 * k_max), 0.0),
+                        {.time_step_s = kTableTimeStep_s}),
                     InvalidArgument);
     const double k = 0.99 * k_max;
     MESSAGE(name << ": largest accepted stiffness " << k_max << " N/m (Table 1: 3 N/m)");
     // Pressed together by F with F / k = 2% of d: they settle at the static overlap F / k.
     const double push = k * 0.02 * d;
-    Sim sim(spheres(s, 2, d), kOpenBox, physics(spring(k), push), {.time_step_s = kTableTimeStep_s});
+    Sim sim(spheres(s, 2, d), kOpenBox, physics(spring(k), push),
+            {.time_step_s = kTableTimeStep_s});
     double largest = 0.0;
     // The slow relative mode relaxes at k / (gamma / 2) = 3.3e4 /s for the light pair (1 um
     // iron: 10 times faster): 0.8 ms leaves e^-26 of the initial error.
@@ -183,7 +206,7 @@ TEST_CASE("stiff drag and light particles in contact: Table 1's spring refused; 
     const Particles& p = sim.particles();
     const double overlap = d - (p.position()[1] - p.position()[0]).norm();
     MESSAGE(name << ": overlap " << overlap / d << " of d (static " << push / k / d << "), largest "
-                   << largest / d);
+                 << largest / d);
     CHECK(overlap == relative(push / k, 1e-6));
     // A suddenly applied constant load overshoots at most to twice the static overlap.
     CHECK(largest <= 2.0 * push / k);

@@ -2,8 +2,9 @@
 // estimate against the time step at which a run actually blows up (bisected here).
 // Systems: Table 1's contact law (k = 3 N/m, c = 1e-6 N s/m, mu = 0.5) on the paper's 10 um iron
 // spheres, no fluid (the exact drag would only add damping):
-//  - a pair pulled together by a constant central force at its static overlap, given a small relative
-//    tangential velocity (normal and tangential-rotational modes, the estimator's own model);
+//  - a pair pulled together by a constant central force at its static overlap, given a small
+//    relative tangential velocity (normal and tangential-rotational modes, the estimator's own
+//    model);
 //  - a 3x3x3 simple-cubic crystal in a periodic box compressed to 98% of the contact distance
 //    (81 persistent contacts, 6 per sphere), with small pseudo-random velocities and spins.
 // Both start at their static balance, so a stable run's kinetic energy stays below its initial
@@ -51,10 +52,16 @@ Particles pressed_pair(double overlap_m) {
   const double u = 1e-4;
   const Vec3 spin(0, 0, 2.5 * u / kRadius_m);
   Particles p;
-  p.add({.position_m = Vec3::Zero(), .velocity_m_s = Vec3(0, u, 0), .angular_velocity_rad_s = spin,
-         .radius_m = kRadius_m, .density_kg_m3 = kIronDensity_kg_m3});
-  p.add({.position_m = Vec3(kDiameter_m - overlap_m, 0, 0), .velocity_m_s = Vec3(0, -u, 0),
-         .angular_velocity_rad_s = spin, .radius_m = kRadius_m, .density_kg_m3 = kIronDensity_kg_m3});
+  p.add({.position_m = Vec3::Zero(),
+         .velocity_m_s = Vec3(0, u, 0),
+         .angular_velocity_rad_s = spin,
+         .radius_m = kRadius_m,
+         .density_kg_m3 = kIronDensity_kg_m3});
+  p.add({.position_m = Vec3(kDiameter_m - overlap_m, 0, 0),
+         .velocity_m_s = Vec3(0, -u, 0),
+         .angular_velocity_rad_s = spin,
+         .radius_m = kRadius_m,
+         .density_kg_m3 = kIronDensity_kg_m3});
   return p;
 }
 
@@ -83,7 +90,8 @@ Particles crystal() {
 double kinetic_J(const Particles& p) {
   double e = 0.0;
   for (Index i = 0; i < p.size(); ++i) {
-    e += 0.5 * p.mass()[i] * p.velocity()[i].squaredNorm() + 0.5 * p.inertia()[i] * p.angular_velocity()[i].squaredNorm();
+    e += 0.5 * p.mass()[i] * p.velocity()[i].squaredNorm() +
+         0.5 * p.inertia()[i] * p.angular_velocity()[i].squaredNorm();
   }
   return e;
 }
@@ -107,7 +115,8 @@ bool blows_up(const Particles& start, const Domain& box, const Physics& physics,
 
 /// The smallest dt [s] at which the run blows up, bisected in [lo, hi] to 1e-4 relative.
 template <class Physics>
-double blow_up_time_step_s(const Particles& start, const Domain& box, const Physics& physics, double lo, double hi) {
+double blow_up_time_step_s(const Particles& start, const Domain& box, const Physics& physics,
+                           double lo, double hi) {
   REQUIRE_FALSE(blows_up(start, box, physics, lo));
   REQUIRE(blows_up(start, box, physics, hi));
   while (hi - lo > 1e-4 * hi) {
@@ -119,17 +128,22 @@ double blow_up_time_step_s(const Particles& start, const Domain& box, const Phys
 
 }  // namespace
 
-TEST_CASE("time step: the estimate against the dt at which a pressed pair and a compressed crystal blow up") {
+TEST_CASE(
+    "time step: the estimate against the dt at which a pressed pair and a compressed crystal blow "
+    "up") {
   const contact::LinearSpringDashpot law{table1_contact()};
   const double overlap = 0.02 * kDiameter_m;
   const PairPhysics pair_physics{law, Attraction{kTableStiffness_N_m * overlap}};
   const Particles pair = pressed_pair(overlap);
-  const double critical = Sim<PairPhysics>(pair, kOpenBox, pair_physics, {.time_step_s = 1e-9}).critical_time_step_s();
+  const double critical =
+      Sim<PairPhysics>(pair, kOpenBox, pair_physics, {.time_step_s = 1e-9}).critical_time_step_s();
   const double allowed = SimulationOptions{}.time_step_safety * critical;
 
-  const double pair_limit = blow_up_time_step_s(pair, kOpenBox, pair_physics, 0.5 * critical, 2.0 * critical);
-  MESSAGE("pressed pair: estimate " << critical << " s (allowed " << allowed << " s), blows up from "
-                                    << pair_limit << " s = " << pair_limit / critical << " of the estimate");
+  const double pair_limit =
+      blow_up_time_step_s(pair, kOpenBox, pair_physics, 0.5 * critical, 2.0 * critical);
+  MESSAGE("pressed pair: estimate " << critical << " s (allowed " << allowed
+                                    << " s), blows up from " << pair_limit
+                                    << " s = " << pair_limit / critical << " of the estimate");
   // The pair is the estimator's own model (the tangential-rotational mode binds): the estimate is
   // the limit, on the safe side, to within the slow growth just above it (a few per cent).
   CHECK(pair_limit >= critical);
@@ -137,10 +151,11 @@ TEST_CASE("time step: the estimate against the dt at which a pressed pair and a 
 
   const CrystalPhysics crystal_physics{law};
   const Particles lattice = crystal();
-  const double crystal_limit = blow_up_time_step_s(lattice, kCrystalBox, crystal_physics, 0.1 * critical, 2.0 * critical);
-  MESSAGE("3x3x3 crystal, 6 contacts per sphere: blows up from " << crystal_limit << " s = "
-                                                                 << crystal_limit / critical << " of the estimate, "
-                                                                 << crystal_limit / allowed << " of the allowed dt");
+  const double crystal_limit =
+      blow_up_time_step_s(lattice, kCrystalBox, crystal_physics, 0.1 * critical, 2.0 * critical);
+  MESSAGE("3x3x3 crystal, 6 contacts per sphere: blows up from "
+          << crystal_limit << " s = " << crystal_limit / critical << " of the estimate, "
+          << crystal_limit / allowed << " of the allowed dt");
   // Many contacts per sphere raise the highest frequency above the single contact's, so the
   // estimate itself is not safe for a packing; the allowed dt (safety 0.25) is, with a margin.
   CHECK(crystal_limit < critical);
@@ -148,11 +163,15 @@ TEST_CASE("time step: the estimate against the dt at which a pressed pair and a 
   CHECK(crystal_limit > 1.2 * allowed);
 }
 
-TEST_CASE("time step at, just below and just above the allowed dt: runs, runs, refused / warned / ignored") {
+TEST_CASE(
+    "time step at, just below and just above the allowed dt: runs, runs, refused / warned / "
+    "ignored") {
   const CrystalPhysics physics{contact::LinearSpringDashpot{table1_contact()}};
   const Particles lattice = crystal();
-  const double allowed = Sim<CrystalPhysics>(lattice, kCrystalBox, physics, {.time_step_s = 1e-9}).allowed_time_step_s();
-  CHECK(allowed == mrfluid::test::relative(1.10523e-7, 1e-5));  // docs/contact.md: Table 1 allows 1.105e-7 s
+  const double allowed = Sim<CrystalPhysics>(lattice, kCrystalBox, physics, {.time_step_s = 1e-9})
+                             .allowed_time_step_s();
+  CHECK(allowed ==
+        mrfluid::test::relative(1.10523e-7, 1e-5));  // docs/contact.md: Table 1 allows 1.105e-7 s
   for (const double factor : {1.0, 0.999}) {
     Sim<CrystalPhysics> sim{lattice, kCrystalBox, physics, {.time_step_s = factor * allowed}};
     const double e0 = kinetic_J(sim.particles());
@@ -160,7 +179,8 @@ TEST_CASE("time step at, just below and just above the allowed dt: runs, runs, r
     CHECK(kinetic_J(sim.particles()) < 2.0 * e0);  // dissipative contacts: no growth
   }
   const double above = 1.001 * allowed;
-  const std::string names_value = "SimulationOptions::time_step_s = " + mrfluid::detail::format_value(above);
+  const std::string names_value =
+      "SimulationOptions::time_step_s = " + mrfluid::detail::format_value(above);
   const std::string names_range = "<= " + mrfluid::detail::format_value(allowed) + " s";
   CHECK_THROWS_WITH_AS(Sim<CrystalPhysics>(lattice, kCrystalBox, physics, {.time_step_s = above}),
                        doctest::Contains(names_value.c_str()), InvalidArgument);

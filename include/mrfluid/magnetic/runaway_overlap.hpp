@@ -34,9 +34,10 @@
 ///     k_impact = k_needed + m* max(v, 0)^2 / delta_t^2 [N/m] (when the pair crosses the threshold
 ///     with a spring k_now, k_needed ~ k_now and this is (1/2) k_impact delta_t^2 = (1/2) k_now
 ///     delta_t^2 + (1/2) m* v^2), with its time step. In strong fields the impacts of spheres
-///     snapping together, not the static loads, set the overlap (docs/robustness.md: at 0.5 T the
-///     static estimate from Table 1's spring is 45 N/m, the impact estimate 220 N/m, and about
-///     570 N/m hold 1%); iterating k <- k_impact over a short window converges in a few runs.
+///     snapping together, not the static loads, set the overlap (docs/robustness.md, "Hard
+///     cases": at 0.5 T and a 1% threshold Table 1's spring gets a static estimate of about 45
+///     N/m and an impact estimate of 235-360 N/m; holding 1% of d takes 500-750 N/m); iterating
+///     k <- k_impact over short windows converges in a few runs.
 /// As warnings (flags, delivered to SimulationOptions::warnings, one per quantity, naming the
 /// pair), once when the fraction first exceeds the threshold and again each time it grows by a
 /// further `repeat_factor`; or, with `stop_on_runaway`, as a SimulationError carrying all of it
