@@ -56,4 +56,30 @@ bool bitwise_equal(std::span<const T> a, std::span<const T> b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size_bytes()) == 0);
 }
 
+/// Contact histories (tangential displacement, touching) and history-force memory equal bit
+/// for bit, field by field.
+template <class Sim>
+bool same_history(const Sim& a, const Sim& b) {
+  const auto& pa = a.template pair_states<0>();
+  const auto& pb = b.template pair_states<0>();
+  if (pa.size() != pb.size()) return false;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    if (pa[k].touching != pb[k].touching ||
+        std::memcmp(pa[k].tangential_displacement_m.data(), pb[k].tangential_displacement_m.data(), sizeof(Vec3)) != 0) {
+      return false;
+    }
+  }
+  const auto& ha = a.template particle_states<7>();
+  const auto& hb = b.template particle_states<7>();
+  if (ha.size() != hb.size()) return false;
+  for (std::size_t i = 0; i < ha.size(); ++i) {
+    if (!bitwise_equal<Vec3>(ha[i].tail_mode_m_s15, hb[i].tail_mode_m_s15) ||
+        !bitwise_equal<Vec3>(ha[i].window_increment_m_s, hb[i].window_increment_m_s) ||
+        ha[i].ring_head != hb[i].ring_head) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace mrfluid::test

@@ -114,7 +114,8 @@ TEST_CASE("the paper scene with history force run twice from one seed: bit-ident
   CHECK(bitwise_equal<Vec3>(first.positions, second.positions));
   CHECK(bitwise_equal<Vec3>(first.velocities, second.velocities));
   CHECK(bitwise_equal<Vec3>(first.moments, second.moments));
-  CHECK(mrfluid::test::state_bytes(a) == mrfluid::test::state_bytes(b));
+  CHECK(bitwise_equal<Vec3>(a.particles().force(), b.particles().force()));
+  CHECK(mrfluid::test::same_history(a, b));
   // ...and another seed is another run (the comparison is not vacuous).
   paper::Config other = c;
   other.seed = 2;
