@@ -59,6 +59,12 @@ def std(v):
     return math.sqrt(mean([(x - m) ** 2 for x in v])) if v else float("nan")
 
 
+def until(series, t_end):
+    """The series cut at time t_end [s] (compare a longer still run on a shear run's window)."""
+    n = sum(1 for t in series["time_s"] if t <= t_end * (1 + 1e-9))
+    return {k: v[:n] for k, v in series.items()}
+
+
 def half_time(series):
     """First time the mean cluster size reaches half its late-time mean [s]."""
     target = 0.5 * mean(late(series, "mean_cluster_size"))
@@ -120,7 +126,9 @@ def main():
             rs = shear[J]
             tilt = stat([mean(late(r, "tilt_deg")) for r in rs])
             fl = stat([std(late(r, "n_clusters")) for r in rs])
-            fl_still = stat([std(late(r, "n_clusters")) for r in still.get(J, [])]) if J in still else (float("nan"),) * 2
+            # the still runs on the same window as the shear runs (they may run longer)
+            fl_still = (stat([std(late(until(r, rs[0]["time_s"][-1]), "n_clusters")) for r in still[J]])
+                        if J in still else (float("nan"),) * 2)
             sxz = stat([mean(late(r, "stress_xz_Pa")) for r in rs])
             up = stat([mean(late(r, "wall_shear_stress_Pa")) for r in rs])
             low = stat([mean(late(r, "lower_wall_shear_stress_Pa")) for r in rs])
