@@ -17,6 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -357,11 +358,12 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
               name(scene), static_cast<unsigned long long>(steps - std::min(steps, first_step)), wall,
               1e6 * wall / static_cast<double>(std::max<std::uint64_t>(1, steps - std::min(steps, first_step))),
               100.0 * worst_overlap, static_cast<unsigned long long>(warnings));
-  // The detector's stiffness holds the worst overlap at the threshold under its current load; the
+  // The detector's static stiffness holds the worst overlap at the threshold under its current
+  // load, the impact one also stops the pair's approach within it (the larger is advised); the
   // allowed time step scales as 1/sqrt(k) (the Simulation's safety factor included).
   const auto& event = sim.forces().template get<6>().last_event();
   if (event.overlap_fraction > c.max_overlap_warning) {
-    const double k_needed = event.stiffness_needed_N_m;
+    const double k_needed = std::max(event.stiffness_needed_N_m, event.impact_stiffness_needed_N_m);
     std::printf("runaway overlap: %.1f%% of a diameter (particles %lld, %lld at t = %.3g s, local field %.3g A/m); "
                 "to hold overlaps at %.0f%% use --contact-stiffness %.3g (N/m) --time-step %.3g (s)\n",
                 100.0 * event.overlap_fraction, static_cast<long long>(event.id_i), static_cast<long long>(event.id_j),
