@@ -55,6 +55,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <span>
@@ -117,7 +118,9 @@ class WallImageSum {
     if (periodic_) {
       slab_.prepare(particles, domain, ctx);
       const Vec3 l = domain.length();
-      if (!ewald_ || ewald_->period_x_m() != l.x() || ewald_->period_y_m() != l.y()) {
+      // exact comparison: the lattice is a cache keyed by the periods
+      if (!ewald_ || std::not_equal_to<>{}(ewald_->period_x_m(), l.x()) ||
+          std::not_equal_to<>{}(ewald_->period_y_m(), l.y())) {
         ewald_.emplace(l.x(), l.y(), std::max(1e-15, parameters_.tolerance));
       }
       table_height_ = l.z();

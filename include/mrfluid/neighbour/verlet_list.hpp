@@ -28,6 +28,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <type_traits>
 #include <utility>
@@ -66,7 +67,7 @@ class VerletList {
       reason = RebuildReason::not_built;
     } else if (p.size() != reference_.size()) {
       reason = RebuildReason::particle_count;
-    } else if (gap_m != gap_m_) {
+    } else if (std::not_equal_to<>{}(gap_m, gap_m_)) {  // exact: the list was built for gap_m_
       reason = RebuildReason::gap;
     } else if (d.lo() != lo_m_ || d.hi() != hi_m_ || d.periodicity() != periodic_) {
       reason = RebuildReason::domain;
@@ -149,7 +150,7 @@ class VerletList {
     in.read(last_rebuild_update_);
     in.read(last_reason_);
     in.read(max_displacement_m_);
-    if (saved_skin_m != skin_m_) built_ = false;
+    if (std::not_equal_to<>{}(saved_skin_m, skin_m_)) built_ = false;  // exact: a list for another skin
   }
 
  private:
