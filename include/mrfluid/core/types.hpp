@@ -24,4 +24,11 @@ inline constexpr int y = 1;
 inline constexpr int z = 2;
 }  // namespace axis
 
+/// The doubles of a contiguous range of Vec3 (x, y, z of each in turn) for an Eigen::Map; null
+/// for an empty range, where `data()->data()` would dereference a null pointer.
+template <class ContiguousVec3Range>
+[[nodiscard]] auto flat_data(ContiguousVec3Range& range) noexcept -> decltype(range.data()->data()) {
+  return range.empty() ? nullptr : range.data()->data();
+}
+
 }  // namespace mrfluid

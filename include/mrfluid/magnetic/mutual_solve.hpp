@@ -204,8 +204,8 @@ class MutualSolve {
       return;
     }
     const auto size = static_cast<Eigen::Index>(3 * n);
-    Eigen::Map<const Eigen::VectorXd> b(rhs_.data()->data(), size);
-    Eigen::Map<Eigen::VectorXd> y(y_.data()->data(), size);
+    Eigen::Map<const Eigen::VectorXd> b(flat_data(rhs_), size);
+    Eigen::Map<Eigen::VectorXd> y(flat_data(y_), size);
     y = cholesky.solve(b);
   }
   Mat3 response_matrix(Index i) const noexcept {

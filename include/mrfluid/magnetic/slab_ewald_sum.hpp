@@ -243,8 +243,8 @@ class SlabEwaldSum {
     if (dense_valid_) {
       const auto size = static_cast<Eigen::Index>(3 * n);
       dense_apply(moment_A_m2, scratch_);
-      Eigen::Map<const Eigen::VectorXd> m(moment_A_m2.data()->data(), size);
-      Eigen::Map<const Eigen::VectorXd> h(scratch_.data()->data(), size);
+      Eigen::Map<const Eigen::VectorXd> m(flat_data(moment_A_m2), size);
+      Eigen::Map<const Eigen::VectorXd> h(flat_data(scratch_), size);
       energy_J = -0.5 * constants::mu0 * m.dot(h);
     }
     return energy_J;
@@ -364,12 +364,13 @@ class SlabEwaldSum {
   /// order.
   void dense_apply(std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
     const Index n = static_cast<Index>(order_.size());
+    if (n == 0) return;  // nothing to multiply (and no buffers to map)
     const auto size = static_cast<Eigen::Index>(3 * n);
     sorted_moments_.resize(n);
     for (Index o = 0; o < n; ++o) sorted_moments_[o] = moment_A_m2[order_[o]];
     const int threads = parallel::threads_for(n, parallel_min_particles);
     field_buffers_.reset(threads, n, Vec3::Zero());
-    Eigen::Map<const Eigen::VectorXd> m(sorted_moments_.data()->data(), size);
+    Eigen::Map<const Eigen::VectorXd> m(flat_data(sorted_moments_), size);
     const Eigen::Index panels = (size + panel_columns - 1) / panel_columns;
     MRFLUID_OMP(parallel num_threads(threads))
     {

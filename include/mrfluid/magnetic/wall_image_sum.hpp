@@ -146,8 +146,8 @@ class WallImageSum {
     }
     if (dense_valid_) {
       const auto size = static_cast<Eigen::Index>(3 * n);
-      Eigen::Map<const Eigen::VectorXd> m(moment_A_m2.data()->data(), size);
-      Eigen::Map<Eigen::VectorXd> h(field_A_m.data()->data(), size);
+      Eigen::Map<const Eigen::VectorXd> m(flat_data(moment_A_m2), size);
+      Eigen::Map<Eigen::VectorXd> h(flat_data(field_A_m), size);
       h.noalias() = dense_ * m;
       return;
     }
