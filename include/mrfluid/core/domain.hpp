@@ -47,8 +47,12 @@ class Domain {
   /// into [-L/2, L/2].
   [[nodiscard]] Vec3 minimum_image(Vec3 separation) const noexcept {
     for (int k = 0; k < 3; ++k) {
-      if (periodic_[static_cast<std::size_t>(k)]) {
-        separation[k] -= length_[k] * std::nearbyint(separation[k] * inverse_length_[k]);
+      // Most separations (neighbour candidates, per-step displacements) lie within half a box,
+      // where nearbyint would give 0: that test is a compare, while nearbyint is a library call
+      // without SSE4.1. The result is the same bit for bit either way.
+      const double boxes = separation[k] * inverse_length_[k];
+      if (periodic_[static_cast<std::size_t>(k)] && !(std::abs(boxes) < 0.5)) {
+        separation[k] -= length_[k] * std::nearbyint(boxes);
       }
     }
     return separation;

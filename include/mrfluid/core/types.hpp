@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -23,6 +24,13 @@ inline constexpr int x = 0;
 inline constexpr int y = 1;
 inline constexpr int z = 2;
 }  // namespace axis
+
+/// True when every component of v is finite. Inline bit tests, where Eigen's allFinite()
+/// (v - v == v - v) goes through an unroller that the compiler leaves as a call per vector: the
+/// per-step finiteness checks of every particle were 15% of a contact-only step with it.
+[[nodiscard]] inline bool is_finite(const Vec3& v) noexcept {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 
 /// The doubles of a contiguous range of Vec3 (x, y, z of each in turn) for an Eigen::Map; null
 /// for an empty range, where `data()->data()` would dereference a null pointer.

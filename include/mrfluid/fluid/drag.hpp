@@ -76,7 +76,7 @@ class Drag {
       return LinearDrag{c.drag_kg_s, 0.0, Vec3::Zero(), Vec3::Zero()};
     } else {
       const Vec3 u = fluid_velocity(x, ctx.time_s);
-      if (!u.allFinite()) {
+      if (!is_finite(u)) {
         ctx.flag("non-finite background flow velocity at a particle, u_x [m/s]", particles.id()[i], -1,
                  u[0], Severity::error);
         return LinearDrag{};

@@ -38,7 +38,7 @@ class RotationalDrag {
       return LinearDrag{0.0, gamma_rot, Vec3::Zero(), Vec3::Zero()};
     } else {
       const Vec3 omega = half_vorticity(flow_.velocity_gradient(particles.position()[i], ctx.time_s));
-      if (!omega.allFinite()) {
+      if (!is_finite(omega)) {
         ctx.flag("non-finite background flow vorticity at a particle, Omega_y [rad/s]", particles.id()[i],
                  -1, omega[1], Severity::error);
         return LinearDrag{};

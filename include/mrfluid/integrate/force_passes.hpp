@@ -162,6 +162,14 @@ class ForcePasses {
  private:
   static LinearDrag linear_drag(const ForceSet& forces, const Particles& particles, Index i,
                                 const StepContext& ctx) {
+    if constexpr (ForceSet::linear_drag_count == 1) {
+      // One drag policy (the usual case): its drag as it is, no weighted average to divide out.
+      LinearDrag only;
+      forces.for_each([&](const auto& p, auto) {
+        if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) only = p.linear_drag(particles, i, ctx);
+      });
+      return only;
+    }
     double gamma = 0.0, gamma_rot = 0.0;
     Vec3 u = Vec3::Zero(), omega = Vec3::Zero();
     forces.for_each([&](const auto& p, auto) {

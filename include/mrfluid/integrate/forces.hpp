@@ -84,6 +84,7 @@ class Forces {
   static constexpr bool any_body = (BodyForce<Policies> || ...);
   static constexpr bool any_field = (FieldForce<Policies> || ...);
   static constexpr bool any_linear_drag = (ProvidesLinearDrag<Policies> || ...);
+  static constexpr std::size_t linear_drag_count = (std::size_t{ProvidesLinearDrag<Policies>} + ... + 0);
   static constexpr bool any_added_mass = (ProvidesAddedMass<Policies> || ...);
 
   using tuple_type = std::tuple<Policies...>;

@@ -18,6 +18,7 @@
 #include "mrfluid/integrate/forces.hpp"
 #include "mrfluid/integrate/observer.hpp"
 #include "mrfluid/integrate/pair_store.hpp"
+#include "mrfluid/integrate/relaxation.hpp"
 #include "mrfluid/integrate/particle_store.hpp"
 #include "mrfluid/integrate/velocity_verlet.hpp"
 #include "mrfluid/neighbour/search.hpp"
@@ -25,6 +26,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <utility>
@@ -211,35 +213,58 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     auto w = particles_.angular_velocity();
     const auto f = std::as_const(particles_).force();
     const auto t = std::as_const(particles_).torque();
-    const auto m = particles_.mass();
-    const auto inertia = particles_.inertia();
+    refresh_kick_gains(h);
     // Per particle, so split over the threads in static blocks; the drag work is summed per
     // block and the blocks in order.
     const int threads = parallel::threads_for(particles_.size(), detail::ForcePasses<Policies...>::min_parallel_items);
     const double drag_work = parallel::for_blocks(particles_.size(), threads, kick_partial_, [&](Index begin, Index end, int) {
       double work = 0.0;
       for (Index i = begin; i < end; ++i) {
-        const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
+        const detail::KickGain& g = kick_gain_[i];
         if constexpr (ForceSet::any_linear_drag) {
           const LinearDrag& d = drag_[i];
           const Vec3 v_old = v[i];
-          v[i] += relax_factor(d.translational_kg_s * h / m_eff) * (h / m_eff) *
-                  (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
+          v[i] += g.velocity_s_kg * (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
           const Vec3 v_mid = 0.5 * (v_old + v[i]);
           work += d.translational_kg_s * (d.fluid_velocity_m_s - v_mid).dot(v_mid) * h;
           const Vec3 w_old = w[i];
-          w[i] += relax_factor(d.rotational_kg_m2_s * h / inertia[i]) * (h / inertia[i]) *
-                  (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
+          w[i] += g.angular_velocity_s_kg_m2 * (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
           const Vec3 w_mid = 0.5 * (w_old + w[i]);
           work += d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w_mid).dot(w_mid) * h;
         } else {
-          v[i] += (h / m_eff) * f[i];
-          w[i] += (h / inertia[i]) * t[i];
+          v[i] += g.velocity_s_kg * f[i];
+          w[i] += g.angular_velocity_s_kg_m2 * t[i];
         }
       }
       return work;
     });
     ledger_.drag_work_J += drag_work;
+  }
+
+  /// The kick's per-particle gains for a half step h [s]: phi(a) h / m_eff with a = gamma h / m_eff
+  /// (integrate/relaxation.hpp), and the same for rotation. They depend only on the drag and
+  /// added mass of the last evaluation and on h, so the two half kicks around an evaluation
+  /// share one computation (the divisions and the exponential are most of a kick's cost).
+  void refresh_kick_gains(double h) {
+    if (kick_gains_valid_ && !std::not_equal_to<>{}(h, kick_gain_h_s_)) return;  // exact: same h
+    const auto m = particles_.mass();
+    const auto inertia = particles_.inertia();
+    const Index n = particles_.size();
+    kick_gain_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
+      const double h_per_mass = h / m_eff;        // [s/kg]
+      const double h_per_inertia = h / inertia[i];  // [s/(kg m^2)]
+      double a_v = 0.0, a_w = 0.0;
+      if constexpr (ForceSet::any_linear_drag) {
+        a_v = drag_[i].translational_kg_s * h_per_mass;
+        a_w = drag_[i].rotational_kg_m2_s * h_per_inertia;
+      }
+      kick_gain_[i] = detail::KickGain{detail::relaxation_factor(a_v) * h_per_mass,
+                                       detail::relaxation_factor(a_w) * h_per_inertia};
+    }
+    kick_gain_h_s_ = h;
+    kick_gains_valid_ = true;
   }
 
   /// Moves positions by h [s] at the current velocities and wraps them into the box. A particle
@@ -254,7 +279,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
     time_s_ += h;
     for (Index i = 0; i < particles_.size(); ++i) {
-      if (!x[i].allFinite()) {
+      if (!is_finite(x[i])) {
         throw SimulationError(step_ + 1, describe(Flag{"non-finite position of a particle (diverging run), x [m]",
                                                        particles_.id()[i], -1, x[i].norm(), Severity::error},
                                                   step_ + 1, time_s_));
@@ -294,6 +319,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     if constexpr (Serializable<Search>) search_.save(out);
   }
   void load(InArchive& in) {
+    kick_gains_valid_ = false;
     particles_.load(in);
     in.read(step_);
     in.read(time_s_);
@@ -319,9 +345,6 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   }
 
  private:
-  static double relax_factor(double a) noexcept {
-    return a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
-  }
   double outside_coordinate(const Vec3& x) const noexcept {
     for (int k = 0; k < 3; ++k) {
       if (!domain_.periodic(k) && !(x[k] >= domain_.lo()[k] && x[k] <= domain_.hi()[k])) return x[k];
@@ -409,6 +432,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
     if constexpr (ForceSet::any_linear_drag) passes_.drag_pass(forces_, particles_, ctx, drag_);
     if constexpr (ForceSet::any_added_mass) passes_.added_mass_pass(forces_, particles_, added_mass_);
+    kick_gains_valid_ = false;
     ledger_.stored_J = stored;
     ledger_.dissipated_J += dissipated;
     ledger_.boundary_work_J += boundary;
@@ -450,9 +474,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     const auto v = particles_.velocity();
     for (Index i = 0; i < particles_.size(); ++i) {
       const char* cause = nullptr;
-      if (!f[i].allFinite()) cause = "non-finite force on a particle (diverging run), |F| [N]";
-      else if (!t[i].allFinite()) cause = "non-finite torque on a particle (diverging run), |T| [N m]";
-      else if (!v[i].allFinite()) cause = "non-finite velocity of a particle (diverging run), |v| [m/s]";
+      if (!is_finite(f[i])) cause = "non-finite force on a particle (diverging run), |F| [N]";
+      else if (!is_finite(t[i])) cause = "non-finite torque on a particle (diverging run), |T| [N m]";
+      else if (!is_finite(v[i])) cause = "non-finite velocity of a particle (diverging run), |v| [m/s]";
       if (cause != nullptr) {
         throw SimulationError(ctx.step, describe(Flag{cause, particles_.id()[i], -1,
                                                       std::numeric_limits<double>::quiet_NaN(),
@@ -479,6 +503,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
   std::vector<double> kick_partial_;  ///< per-thread drag work of a kick (scratch)
+  std::vector<detail::KickGain> kick_gain_;  ///< refresh_kick_gains (derived, not checkpointed)
+  double kick_gain_h_s_ = 0.0;  ///< the half step kick_gain_ was computed for [s]
+  bool kick_gains_valid_ = false;
   FlagBuffer flags_;
   mutable EnergyLedger ledger_;
   std::uint64_t step_ = 0;

@@ -149,7 +149,7 @@ class CellList {
     cell_of_.resize(n);
     cell_start_.assign(cells + 1, 0);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!x[i].allFinite()) {
+      if (!is_finite(x[i])) {
         require_finite_vector("CellList: particle " + std::to_string(id[i]) + " position_m", x[i]);
       }
       const std::size_t cell = coordinate(d, 0, x[i][0]) +
