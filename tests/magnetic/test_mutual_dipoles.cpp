@@ -247,3 +247,26 @@ TEST_CASE("non-magnetic particles carry no moment and change nothing") {
   CHECK(e.moment[0].z() ==
         relative(alpha(kA, 3000.0) * 5e4 / (1 - 2 * beta * std::pow(kA / r, 3)), 1e-10));
 }
+
+TEST_CASE("no applied field (the magnets at J = 0): zero moments, forces and energy, then a field solves again") {
+  Particles p;
+  add(p, Vec3(0, 0, 0));
+  add(p, Vec3(0, 0, 2.2 * kA));
+  add(p, Vec3(1e-5, 3e-6, 1e-6));
+  MutualDipoles<CuboidMagnets> model{paper_magnets(0.0)};
+  const Evaluation e = evaluate(model, p);
+  for (Index i = 0; i < p.size(); ++i) {
+    CHECK(e.moment[i].norm() == 0.0);
+    CHECK(e.force[i].norm() == 0.0);
+  }
+  CHECK(e.energy_J == 0.0);
+  CHECK(e.flags.size() == 0);
+  CHECK(model.last_solve().converged);
+  // The same particles in the 0.3 T magnets: the solver runs and the moments are those of a
+  // model that never saw the zero field (the zero-field evaluation leaves no stale warm start).
+  model.sources() = paper_magnets(0.3);
+  MutualDipoles<CuboidMagnets> fresh{paper_magnets(0.3)};
+  const Evaluation on = evaluate(model, p), expected = evaluate(fresh, p);
+  for (Index i = 0; i < p.size(); ++i) CHECK((on.moment[i] - expected.moment[i]).norm() <= 1e-7 * expected.moment[i].norm());
+  CHECK(on.moment[0].norm() > 0.0);
+}

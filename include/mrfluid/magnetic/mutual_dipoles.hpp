@@ -19,6 +19,9 @@
 /// isotropic spheres are parallel to their local field, so mu0 m x H_loc = 0: no magnetic torque
 /// (permanent dipoles, which need orientations, are not modelled).
 ///
+/// Where the applied field is zero at every particle the moments are zero and the evaluation
+/// returns at once (no long-range set-up, no solve).
+///
 /// Each evaluation solves the system (mutual_solve.hpp: dense Cholesky for small N, matrix-free
 /// conjugate gradients warm-started from the previous evaluation's moments, Newton for
 /// saturating laws). `last_solve()` reports the method, iteration counts and final residual. A
@@ -85,6 +88,18 @@ class MutualDipoles {
       const FieldAndGradient fg = field_and_gradient(sources_, x[i]);
       external_[i] = fg.H_A_m;
       gradient_[i] = fg.grad_H_A_m2;
+    }
+    // No applied field anywhere (J = 0, a control run): the moments are exactly zero and so are
+    // every force and energy; skip the long-range set-up and the solve.
+    if (std::all_of(external_.begin(), external_.end(), [](const Vec3& h) { return h.isZero(0.0); })) {
+      std::fill(moments_.begin(), moments_.end(), Vec3::Zero());
+      std::fill(local_.begin(), local_.end(), Vec3::Zero());
+      for (Index i = 0; i < n; ++i) out.magnetic_moment_A_m2[i] = Vec3::Zero();
+      out.stored_energy_J = 0.0;
+      report_ = MutualSolveReport{};
+      previous_moments_ = moments_;
+      previous_ids_.assign(particles.id().begin(), particles.id().end());
+      return;
     }
     sum_.prepare(particles, domain, ctx);
     const bool warm =
