@@ -9,6 +9,7 @@
 #include <mrfluid/magnetic/mutual_solve.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <utility>
 #include <vector>
@@ -20,6 +21,26 @@ inline constexpr double kMu0 = constants::mu0;
 inline constexpr double kA = 5e-6;  // radius [m]
 
 inline const Domain kOpen{Vec3::Constant(-1.0), Vec3::Constant(1.0), {false, false, false}};
+
+/// Steps `sim` until the centres of particles 0 and 1 are `contact_distance_m` apart; returns
+/// that time [s], interpolated within the step, or -1 if it has not happened after max_steps.
+template <class Sim>
+double time_to_contact(Sim& sim, std::uint64_t max_steps, double contact_distance_m = 2 * kA) {
+  auto distance = [&] {
+    return (sim.particles().position()[1] - sim.particles().position()[0]).norm();
+  };
+  double before = distance();
+  for (std::uint64_t k = 0; k < max_steps; ++k) {
+    const double t0 = sim.time_s();
+    sim.step();
+    const double after = distance();
+    if (after <= contact_distance_m) {
+      return t0 + (sim.time_s() - t0) * (before - contact_distance_m) / (before - after);
+    }
+    before = after;
+  }
+  return -1.0;
+}
 
 inline Index add(Particles& p, const Vec3& x, double radius = kA, double mu_r = 3000.0) {
   return p.add({.position_m = x,

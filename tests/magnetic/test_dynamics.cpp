@@ -12,6 +12,8 @@
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 
+#include "dipole_test_support.hpp"
+
 #include <array>
 #include <cmath>
 #include <functional>
@@ -72,23 +74,6 @@ Particles pair_along_z(double r0, double mass_kg = 0.0) {
   return p;
 }
 
-/// Runs until the centres are 2a apart; returns the contact time, interpolated within the step.
-template <class Sim>
-double time_to_contact(Sim& sim, std::uint64_t max_steps) {
-  auto distance = [&] {
-    return (sim.particles().position()[1] - sim.particles().position()[0]).norm();
-  };
-  double before = distance();
-  for (std::uint64_t k = 0; k < max_steps; ++k) {
-    const double t0 = sim.time_s();
-    sim.step();
-    const double after = distance();
-    if (after <= 2 * kA) return t0 + (sim.time_s() - t0) * (before - 2 * kA) / (before - after);
-    before = after;
-  }
-  return -1.0;
-}
-
 /// Attraction [N] of a coaxial equal pair of mutual dipoles at distance r in H0 (PHYSICS.md).
 double mutual_attraction(double r, double h0) {
   const double m = kAlpha * h0 / (1 - 2 * kBeta * std::pow(kA / r, 3));
@@ -140,7 +125,7 @@ TEST_CASE("two spheres head to tail under drag and inertia meet when an independ
   Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
       p, kBox, Physics{MutualDipoles<UniformField>{UniformField(Vec3(0, 0, h0))}, StokesDrag{}},
       SimulationOptions{.time_step_s = dt}};
-  const double t_sim = time_to_contact(sim, 100000);
+  const double t_sim = test_support::time_to_contact(sim, 100000);
   REQUIRE(t_sim > 0);
 
   // Relative coordinate: m d^2r/dt^2 = -2 F(r) - gamma dr/dt, by RK4 with a step of dt/20.
@@ -189,7 +174,7 @@ TEST_CASE(
       p, kBox,
       Physics{FixedInducedDipoles<UniformField>{UniformField(Vec3(0, 0, h0))}, StokesDrag{}},
       SimulationOptions{.time_step_s = dt}};
-  const double t_sim = time_to_contact(sim, 100000);
+  const double t_sim = test_support::time_to_contact(sim, 100000);
   MESSAGE("contact: simulation " << t_sim << " s, closed form " << closed_form
                                  << " s, relative difference "
                                  << (t_sim - closed_form) / closed_form);

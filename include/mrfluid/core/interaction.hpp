@@ -23,6 +23,10 @@ struct StepContext {
   std::uint64_t step = 0;     ///< steps completed before this evaluation
   const Domain* domain = nullptr;
   FlagBuffer* flags = nullptr;  ///< where kernels report problems (never null inside a run)
+  /// This evaluation refreshes the slow field policies (every SimulationOptions::
+  /// slow_interval_steps-th step and the initial evaluation); true outside a Simulation, where
+  /// every evaluation is a full one. Multiple-time-step corrections key on it.
+  bool slow_refresh = true;
 
   /// Reports a problem; the loop turns it into an exception or a warning after the pass.
   void flag(const char* cause, ParticleId id_i, ParticleId id_j, double value,

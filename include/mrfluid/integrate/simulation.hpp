@@ -373,8 +373,11 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   void evaluate(bool initial) {
     // The initial evaluation has dt = 0: it sets forces and stored energies but advances no
     // history and dissipates nothing.
-    const StepContext ctx{time_s_, initial ? 0.0 : dt_s_, initial ? step_ : step_ + 1, &domain_,
-                          &flags_};
+    const std::uint64_t evaluation_step = initial ? step_ : step_ + 1;
+    // Slow field policies (time_scale == slow) are evaluated every slow_interval_steps-th step.
+    const bool refresh_slow = initial || evaluation_step % options_.slow_interval_steps == 0;
+    const StepContext ctx{time_s_, initial ? 0.0 : dt_s_, evaluation_step, &domain_, &flags_,
+                          refresh_slow};
     flags_.clear();
     auto f = particles_.force();
     auto t = particles_.torque();
@@ -385,9 +388,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     double boundary = 0.0;
 
     if constexpr (ForceSet::any_field) {
-      // Fast field policies every evaluation; slow ones (time_scale == slow) every
-      // slow_interval_steps-th step into their own arrays, whose forces are held in between.
-      const bool refresh_slow = initial || ctx.step % options_.slow_interval_steps == 0;
+      // Fast field policies every evaluation; slow ones on refresh steps into their own
+      // arrays, whose forces are held in between.
       if constexpr (any_slow_field) {
         if (refresh_slow) {
           slow_force_.assign(particles_.size(), Vec3::Zero());
