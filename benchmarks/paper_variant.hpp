@@ -19,17 +19,27 @@ namespace paper {
 template <class Sum>
 using MagneticsWith = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, Sum>;
 
-/// MutualDipoles that copies the forces of each evaluation to `*record` [N] (if set). With this
-/// the only slow policy, those are the held magnetic forces.
+/// What a harness needs to rebuild the magnetic forces a run applies: the forces of the last
+/// solve [N] (with this the only slow policy, the held forces) and the positions of that solve
+/// [m] (the references of a near-field correction).
+struct MagneticRecord {
+  std::vector<Vec3> force_N;
+  std::vector<Vec3> position_m;
+};
+
+/// MutualDipoles that copies each evaluation's forces and positions to `*record` (if set).
 template <class Sum>
 struct RecordedMagnetics : MagneticsWith<Sum> {
   using Base = MagneticsWith<Sum>;
   using Base::Base;
-  std::vector<Vec3>* record = nullptr;
+  MagneticRecord* record = nullptr;
 
   void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx, FieldOutput& out) {
     Base::compute_field(particles, domain, ctx, out);
-    if (record != nullptr) record->assign(out.force_N.begin(), out.force_N.end());
+    if (record != nullptr) {
+      record->force_N.assign(out.force_N.begin(), out.force_N.end());
+      record->position_m.assign(particles.position().begin(), particles.position().end());
+    }
   }
 };
 
@@ -39,24 +49,27 @@ struct Knobs {
   double time_step_s = Config{}.time_step_s;
   double solver_tolerance = magnetic::MutualSolverParameters{}.relative_tolerance;
   double polarization_T = Config{}.polarization_T;
+  double near_field_gap_m = 0.0;  ///< > 0: a NearFieldCorrection with this reach [m] corrects the held forces every step
 };
 
-template <class Sum>
+/// `Extra...`: more policies after the paper's (a NearFieldCorrection), the paper's indices kept.
+template <class Sum, class... Extra>
 using VariantPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<fluid::StillFluid>,
                               fluid::AddedMass<fluid::StillFluid>, fluid::RotationalDrag<fluid::StillFluid>,
-                              Slow<RecordedMagnetics<Sum>>, magnetic::RunawayOverlapDetector<>>;
-template <class Sum>
-using VariantSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, VariantPhysics<Sum>>;
+                              Slow<RecordedMagnetics<Sum>>, magnetic::RunawayOverlapDetector<>, Extra...>;
+template <class Sum, class... Extra>
+using VariantSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, VariantPhysics<Sum, Extra...>>;
 
 inline const Domain& paper_cell() {
   static const Domain box{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
   return box;
 }
 
-/// The still-fluid paper scene with `sum` and the knobs; the held magnetic forces go to *record.
-/// dt above the stability estimate warns instead of throwing (the dt sweep measures what happens).
-template <class Sum>
-VariantSimulation<Sum> make_variant(Sum sum, const Knobs& k, std::vector<Vec3>* record) {
+/// The still-fluid paper scene with `sum`, the knobs and `extra` policies; the last solve goes to
+/// *record. dt above the stability estimate warns instead of throwing (the dt sweep measures
+/// what happens).
+template <class Sum, class... Extra>
+VariantSimulation<Sum, Extra...> make_variant(Sum sum, const Knobs& k, MagneticRecord* record, Extra... extra) {
   const Domain& box = paper_cell();
   const contact::SpringDashpotParameters law{
       .normal_stiffness_N_m = Config{}.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
@@ -68,7 +81,7 @@ VariantSimulation<Sum> make_variant(Sum sum, const Knobs& k, std::vector<Vec3>* 
   RecordedMagnetics<Sum> magnetics{magnetic::paper_magnets(k.polarization_T), magnetic::LinearMagnetization{}, solver,
                                    std::move(sum)};
   magnetics.record = record;
-  VariantPhysics<Sum> physics{contact::LinearSpringDashpot{law},
+  VariantPhysics<Sum, Extra...> physics{contact::LinearSpringDashpot{law},
                               contact::PlaneWalls{law, box},
                               fluid::SchillerNaumannDrag<fluid::StillFluid>{oil},
                               fluid::AddedMass<fluid::StillFluid>{oil},
@@ -77,13 +90,14 @@ VariantSimulation<Sum> make_variant(Sum sum, const Knobs& k, std::vector<Vec3>* 
                               magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = Config{}.max_overlap_warning,
                                                                   .check_every_steps = 10,
                                                                   .contact_damping_N_s_m = Config::damping_N_s_m,
-                                                                  .contact_stiffness_N_m = Config{}.contact_stiffness_N_m}}};
+                                                                  .contact_stiffness_N_m = Config{}.contact_stiffness_N_m}},
+                                        std::move(extra)...};
   Particles particles = paper_particles(box, k.seed);
   SimulationOptions options{.time_step_s = k.time_step_s,
                             .on_unstable_time_step = TimeStepCheck::warn,
                             .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
                             .slow_interval_steps = k.magnetic_interval};
-  return VariantSimulation<Sum>{std::move(particles), box, std::move(physics), options,
+  return VariantSimulation<Sum, Extra...>{std::move(particles), box, std::move(physics), options,
                                 neighbour::VerletList<>{0.1 * Config::radius_m}};
 }
 

@@ -28,9 +28,11 @@ def main():
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
     ref = [r for r in data if r["knob"] == "reference"]
     default = [r for r in data if r["knob"] == "default"]
-    markers = {"tolerance": "o", "periodic": "s", "interval": "^", "dt": "D"}
+    markers = {"tolerance": "o", "periodic": "s", "interval": "^", "near": "v", "dt": "D"}
     for knob, marker in markers.items():
         pts = [r for r in data if r["knob"] == knob]
+        if not pts:
+            continue  # a sweep of other knobs only
         if knob == "interval":
             pts = ref + default + pts
         if knob in ("tolerance", "dt"):

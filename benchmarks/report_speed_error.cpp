@@ -4,14 +4,16 @@
 // Knobs, each swept with the others at the library's defaults (tolerance 1e-8, SlabEwaldSum with
 // a 64-cell table, K = 10, dt = 1e-7 s): the mutual solver's relative tolerance; the periodic
 // method and its resolution or cutoff (SlabEwaldSum table cells, MinimumImageSum r_c, ImageSum
-// R_c with the continuum tail); the magnetic interval K (forces held between solves); dt.
+// R_c with the continuum tail); the magnetic interval K (forces held between solves); K with the
+// near-field correction (magnetic/near_field_correction.hpp) and its reach; dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
 //                       per simulated millisecond
 //   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
 //                       25 snapshots of each run (a stride coprime with K: all phases of K), F_held the magnetic
-//                       forces the run holds at that step, F_ref a fresh solve on that
+//                       forces the run applies at that step (the held ones, plus the near-field
+//                       correction where it is on), F_ref a fresh solve on that
 //                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
 //                       (2.8e-6 from the direct Ewald sum, docs/long_range_report.md). Includes
 //                       the solver residual, the periodic method's error and the lag of K.
@@ -25,7 +27,7 @@
 // The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
 // interval curve): K = 1, the other knobs at their defaults.
 //
-//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|dt]
+//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more]
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
 // 3 seeds, 15 settings) takes about 10 minutes on one free core, mostly the K = 1 reference;
@@ -34,12 +36,14 @@
 #include "paper_variant.hpp"
 
 #include <mrfluid/analysis/snapshot_analysis.hpp>
+#include <mrfluid/magnetic/near_field_correction.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -81,10 +85,33 @@ std::vector<Vec3> reference_forces(const Particles& p, const Domain& box, const 
   return f;
 }
 
-template <class Sum>
-Run run_one(Sum sum, const Knobs& k, const Options& o) {
-  std::vector<Vec3> held;
-  auto sim = paper::make_variant(std::move(sum), k, &held);
+/// The magnetic forces a run applies at this step: the last solve's, plus, with a near-field
+/// correction, F_ij(r(t)) - F_ij(r(t_r)) at the held moments for the pairs within its reach now
+/// and at the solve (magnetic/near_field_correction.hpp).
+std::vector<Vec3> applied_forces(const Snapshot& s, const paper::MagneticRecord& record, const Knobs& k) {
+  std::vector<Vec3> f = record.force_N;
+  if (!(k.near_field_gap_m > 0.0) || s.step % k.magnetic_interval == 0) return f;
+  const auto x = s.particles.position();
+  const auto a = s.particles.radius();
+  const auto m = s.particles.magnetic_moment();
+  const VA kernel;
+  for (Index i = 0; i < x.size(); ++i) {
+    for (Index j = i + 1; j < x.size(); ++j) {
+      const Vec3 now = s.domain.minimum_image(x[j] - x[i]);
+      const Vec3 then = s.domain.minimum_image(record.position_m[j] - record.position_m[i]);
+      const double d_now = now.norm(), d_then = then.norm();
+      if (!(d_now - a[i] - a[j] < k.near_field_gap_m) || !(d_then - a[i] - a[j] < k.near_field_gap_m)) continue;
+      const Vec3 df = kernel.coupling(d_now, a[i], a[j]).force_on_i(now / d_now, d_now, m[i], m[j]) -
+                      kernel.coupling(d_then, a[i], a[j]).force_on_i(then / d_then, d_then, m[i], m[j]);
+      f[i] += df;
+      f[j] -= df;
+    }
+  }
+  return f;
+}
+
+template <class Sim>
+Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const Options& o) {
   const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
   // About 25 snapshots per run at a stride coprime with 2 and 5 (so with every K swept), so that
   // they sample the phases of the magnetic interval evenly.
@@ -104,8 +131,9 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
     if (s.step > 0 && s.step % measure_every == 0) {
       const StepContext ctx{s.time_s, k.time_step_s, s.step, &s.domain, &flags};
       const auto ref = reference_forces(s.particles, s.domain, ctx);
+      const auto applied = applied_forces(s, record, k);
       for (std::size_t i = 0; i < ref.size(); ++i) {
-        r.error_sq += (held[i] - ref[i]).squaredNorm();
+        r.error_sq += (applied[i] - ref[i]).squaredNorm();
         r.norm_sq += ref[i].squaredNorm();
       }
       r.iterations += static_cast<double>(sim.forces().template get<5>().last_solve().iterations);
@@ -119,6 +147,17 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
   const EnergyLedger& e = sim.energy();
   r.energy_residual = std::abs(e.total_J() - energy0) / (std::abs(e.dissipated_J) + std::abs(e.drag_work_J));
   return r;
+}
+
+template <class Sum>
+Run run_one(Sum sum, const Knobs& k, const Options& o) {
+  paper::MagneticRecord record;
+  if (k.near_field_gap_m > 0.0) {
+    return run_sim(paper::make_variant(std::move(sum), k, &record,
+                                       magnetic::NearFieldCorrection<VA>{{.reach_gap_m = k.near_field_gap_m}}),
+                   record, k, o);
+  }
+  return run_sim(paper::make_variant(std::move(sum), k, &record), record, k, o);
 }
 
 struct Setting {
@@ -164,6 +203,13 @@ std::vector<Setting> settings(bool more) {
     k.magnetic_interval = kk;
     s.push_back({"interval", "K=" + std::to_string(kk), static_cast<double>(kk), with(slab(64)), k});
   }
+  for (const auto& [kk, gap_um] : std::vector<std::pair<std::uint64_t, double>>{{10, 5.0}, {10, 10.0}, {20, 10.0}, {50, 10.0}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = gap_um * 1e-6;
+    s.push_back({"near", "K=" + std::to_string(kk) + " near-field gap " + g(gap_um) + "um", static_cast<double>(kk),
+                 with(slab(64)), k});
+  }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
     k.time_step_s = dt;
@@ -191,6 +237,16 @@ double mean_half_range(const std::vector<Run>& runs, std::vector<double>* mean_c
     }
   }
   return spread / points;
+}
+
+/// Whether setting knob `knob` runs for --knob `wanted` (all, or a comma-separated list). The
+/// reference always runs (every spread is compared with it); the default (K = 10) runs with the
+/// interval and near knobs too, as their K = 10 point without a correction.
+bool selected(const std::string& wanted, const std::string& knob) {
+  if (wanted == "all" || knob == "reference") return true;
+  const std::string list = "," + wanted + ",";
+  if (list.find("," + knob + ",") != std::string::npos) return true;
+  return knob == "default" && (list.find(",interval,") != std::string::npos || list.find(",near,") != std::string::npos);
 }
 
 }  // namespace
@@ -232,7 +288,7 @@ int main(int argc, char** argv) {
   double reference_spread = 0.0;
   std::vector<double> reference_curve;
   for (const Setting& s : settings(o.more)) {
-    if (s.knob != "reference" && o.knob != "all" && o.knob != s.knob) continue;
+    if (!selected(o.knob, s.knob)) continue;
     std::vector<Run> runs;
     double wall = 0, err = 0, norm = 0, energy = 0, iterations = 0;
     int snapshots = 0;
