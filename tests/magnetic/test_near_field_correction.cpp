@@ -128,3 +128,29 @@ TEST_CASE("near-field correction removes most of the lag of a K-step magnetic in
     CHECK(corrected_error < 0.2 * held_error);
   }
 }
+
+TEST_CASE("near-field correction: the energy ledger of a free two-sphere approach drifts less than with held forces") {
+  // No drag, no contact: E_total = kinetic + stored is conserved at K = 1 to O(dt^2). Held
+  // forces do work that no stored energy accounts for until the next solve; the correction's
+  // work is balanced by its own stored energy within an interval.
+  using Magnetics = MutualDipoles<UniformField>;
+  const Domain box{Vec3::Constant(-2e-4), Vec3::Constant(2e-4), {false, false, false}};
+  auto drift = [&](double reach_gap_m, std::uint64_t interval) {
+    using Physics = Forces<Slow<Magnetics>, NearFieldCorrection<PointDipole>>;
+    Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
+        pair_at(Vec3(0, 0, 3 * kA)), box,
+        Physics{Slow<Magnetics>{Magnetics{UniformField(Vec3(0, 0, 5e4))}},
+                NearFieldCorrection<PointDipole>{{.reach_gap_m = reach_gap_m}}},
+        SimulationOptions{.time_step_s = 1e-8, .slow_interval_steps = interval}};
+    const double e0 = sim.energy().total_J();
+    sim.run(400);  // ends on a solve for interval 50
+    return std::abs(sim.energy().total_J() - e0) / std::abs(sim.energy().stored_J);
+  };
+  const double exact = drift(4 * kA, 1);
+  const double held = drift(1e-30, 50);  // a reach no pair is within: no correction
+  const double corrected = drift(4 * kA, 50);
+  MESSAGE("relative ledger drift after 400 steps: K = 1 " << exact << ", K = 50 held " << held
+                                                          << ", corrected " << corrected);
+  CHECK(exact < 1e-8);
+  CHECK(corrected < 0.25 * held);
+}
