@@ -26,7 +26,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <string>
 #include <utility>
@@ -209,62 +208,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   /// constant over h, v(h) = v + phi(a) (h / m) (F + gamma (u - v)), phi(a) = (1 - e^-a) / a,
   /// a = gamma h / m. Without drag phi = 1, the plain Verlet kick.
   void kick(double h) {
-    auto v = particles_.velocity();
-    auto w = particles_.angular_velocity();
-    const auto f = std::as_const(particles_).force();
-    const auto t = std::as_const(particles_).torque();
-    refresh_kick_gains(h);
-    // Per particle, so split over the threads in static blocks; the drag work is summed per
-    // block and the blocks in order.
-    const int threads = parallel::threads_for(particles_.size(), detail::ForcePasses<Policies...>::min_parallel_items);
-    const double drag_work = parallel::for_blocks(particles_.size(), threads, kick_partial_, [&](Index begin, Index end, int) {
-      double work = 0.0;
-      for (Index i = begin; i < end; ++i) {
-        const detail::KickGain& g = kick_gain_[i];
-        if constexpr (ForceSet::any_linear_drag) {
-          const LinearDrag& d = drag_[i];
-          const Vec3 v_old = v[i];
-          v[i] += g.velocity_s_kg * (f[i] + d.translational_kg_s * (d.fluid_velocity_m_s - v[i]));
-          const Vec3 v_mid = 0.5 * (v_old + v[i]);
-          work += d.translational_kg_s * (d.fluid_velocity_m_s - v_mid).dot(v_mid) * h;
-          const Vec3 w_old = w[i];
-          w[i] += g.angular_velocity_s_kg_m2 * (t[i] + d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w[i]));
-          const Vec3 w_mid = 0.5 * (w_old + w[i]);
-          work += d.rotational_kg_m2_s * (d.fluid_angular_velocity_rad_s - w_mid).dot(w_mid) * h;
-        } else {
-          v[i] += g.velocity_s_kg * f[i];
-          w[i] += g.angular_velocity_s_kg_m2 * t[i];
-        }
-      }
-      return work;
-    });
-    ledger_.drag_work_J += drag_work;
-  }
-
-  /// The kick's per-particle gains for a half step h [s]: phi(a) h / m_eff with a = gamma h / m_eff
-  /// (integrate/relaxation.hpp), and the same for rotation. They depend only on the drag and
-  /// added mass of the last evaluation and on h, so the two half kicks around an evaluation
-  /// share one computation (the divisions and the exponential are most of a kick's cost).
-  void refresh_kick_gains(double h) {
-    if (kick_gains_valid_ && !std::not_equal_to<>{}(h, kick_gain_h_s_)) return;  // exact: same h
-    const auto m = particles_.mass();
-    const auto inertia = particles_.inertia();
-    const Index n = particles_.size();
-    kick_gain_.resize(n);
-    for (Index i = 0; i < n; ++i) {
-      const double m_eff = added_mass_.empty() ? m[i] : m[i] + added_mass_[i];
-      const double h_per_mass = h / m_eff;        // [s/kg]
-      const double h_per_inertia = h / inertia[i];  // [s/(kg m^2)]
-      double a_v = 0.0, a_w = 0.0;
-      if constexpr (ForceSet::any_linear_drag) {
-        a_v = drag_[i].translational_kg_s * h_per_mass;
-        a_w = drag_[i].rotational_kg_m2_s * h_per_inertia;
-      }
-      kick_gain_[i] = detail::KickGain{detail::relaxation_factor(a_v) * h_per_mass,
-                                       detail::relaxation_factor(a_w) * h_per_inertia};
-    }
-    kick_gain_h_s_ = h;
-    kick_gains_valid_ = true;
+    ledger_.drag_work_J += kick_.kick<ForceSet::any_linear_drag>(
+        particles_, drag_, added_mass_, h, detail::ForcePasses<Policies...>::min_parallel_items);
   }
 
   /// Moves positions by h [s] at the current velocities and wraps them into the box. A particle
@@ -319,7 +264,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     if constexpr (Serializable<Search>) search_.save(out);
   }
   void load(InArchive& in) {
-    kick_gains_valid_ = false;
+    kick_.invalidate();
     particles_.load(in);
     in.read(step_);
     in.read(time_s_);
@@ -434,7 +379,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
     if constexpr (ForceSet::any_linear_drag) passes_.drag_pass(forces_, particles_, ctx, drag_);
     if constexpr (ForceSet::any_added_mass) passes_.added_mass_pass(forces_, particles_, added_mass_);
-    kick_gains_valid_ = false;
+    kick_.invalidate();
     ledger_.stored_J = stored;
     ledger_.dissipated_J += dissipated;
     ledger_.boundary_work_J += boundary;
@@ -504,10 +449,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   double slow_stored_J_ = 0.0;
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
-  std::vector<double> kick_partial_;  ///< per-thread drag work of a kick (scratch)
-  std::vector<detail::KickGain> kick_gain_;  ///< refresh_kick_gains (derived, not checkpointed)
-  double kick_gain_h_s_ = 0.0;  ///< the half step kick_gain_ was computed for [s]
-  bool kick_gains_valid_ = false;
+  detail::DragKick kick_;  ///< the kick and its cached gains (derived, not checkpointed)
   FlagBuffer flags_;
   mutable EnergyLedger ledger_;
   std::uint64_t step_ = 0;
