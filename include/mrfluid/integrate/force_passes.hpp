@@ -169,20 +169,21 @@ class ForcePasses {
         if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) only = p.linear_drag(particles, i, ctx);
       });
       return only;
+    } else {
+      double gamma = 0.0, gamma_rot = 0.0;
+      Vec3 u = Vec3::Zero(), omega = Vec3::Zero();
+      forces.for_each([&](const auto& p, auto) {
+        if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) {
+          const LinearDrag d = p.linear_drag(particles, i, ctx);
+          gamma += d.translational_kg_s;
+          gamma_rot += d.rotational_kg_m2_s;
+          u += d.translational_kg_s * d.fluid_velocity_m_s;
+          omega += d.rotational_kg_m2_s * d.fluid_angular_velocity_rad_s;
+        }
+      });
+      return LinearDrag{gamma, gamma_rot, gamma > 0 ? Vec3(u / gamma) : Vec3::Zero(),
+                        gamma_rot > 0 ? Vec3(omega / gamma_rot) : Vec3::Zero()};
     }
-    double gamma = 0.0, gamma_rot = 0.0;
-    Vec3 u = Vec3::Zero(), omega = Vec3::Zero();
-    forces.for_each([&](const auto& p, auto) {
-      if constexpr (ProvidesLinearDrag<std::decay_t<decltype(p)>>) {
-        const LinearDrag d = p.linear_drag(particles, i, ctx);
-        gamma += d.translational_kg_s;
-        gamma_rot += d.rotational_kg_m2_s;
-        u += d.translational_kg_s * d.fluid_velocity_m_s;
-        omega += d.rotational_kg_m2_s * d.fluid_angular_velocity_rad_s;
-      }
-    });
-    return LinearDrag{gamma, gamma_rot, gamma > 0 ? Vec3(u / gamma) : Vec3::Zero(),
-                      gamma_rot > 0 ? Vec3(omega / gamma_rot) : Vec3::Zero()};
   }
 
   /// One candidate pair k: kinematics once, then each pair policy in range; forces and torques
