@@ -3,6 +3,9 @@
 #include "approx.hpp"
 #include <mrfluid/core/domain.hpp>
 
+#include <limits>
+#include <vector>
+
 using mrfluid::Domain;
 using mrfluid::ImageCount;
 using mrfluid::Vec3;
@@ -43,4 +46,21 @@ TEST_CASE("wrapping a non-finite or absurdly distant position leaves it for the 
   box.wrap(x, image);
   CHECK(image == ImageCount::Zero());
   CHECK(x[0] == 1e300);
+}
+
+TEST_CASE("all_finite screens every component, the tail of the flat array included") {
+  for (const std::size_t n : {0UL, 1UL, 2UL, 3UL, 5UL, 8UL, 11UL}) {
+    std::vector<Vec3> v(n, Vec3(1.0, -2.0, 1e300));
+    CHECK(mrfluid::all_finite(v));
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                                 -std::numeric_limits<double>::infinity()}) {
+          std::vector<Vec3> w = v;
+          w[i][k] = bad;
+          CHECK_MESSAGE(!mrfluid::all_finite(w), "n " << n << ", particle " << i << ", axis " << k);
+        }
+      }
+    }
+  }
 }

@@ -88,34 +88,16 @@ class PlaneWalls {
                                       particle_state_type& state,
                                       const StepContext& ctx) const noexcept {
     BodyResult result;
-    const Vec3& x = particles.position()[i];
+    const double z = particles.position()[i][axis::z];
     const double radius = particles.radius()[i];
     for (std::size_t w = 0; w < 2; ++w) {
-      const double gap_m = w == lower ? x[axis::z] - walls_[w].z_m : walls_[w].z_m - x[axis::z];
+      const double gap_m = w == lower ? z - walls_[w].z_m : walls_[w].z_m - z;
       const double overlap = radius - gap_m;
-      ContactHistory& history = state.history[w];
       state.force_N[w].setZero();
-      if (!(overlap > 0.0) && !history.touching) continue;
-      const ContactInput input{w == lower ? Vec3(-Vec3::UnitZ()) : Vec3(Vec3::UnitZ()),
-                               overlap,
-                               particles.velocity()[i] - walls_[w].velocity_m_s,
-                               particles.angular_velocity()[i],
-                               Vec3::Zero(),
-                               radius,
-                               0.0};
-      const ContactOutcome o = evaluate_contact(law_, input, history, ctx.dt_s);
-      if (overlap >= radius) {
-        ctx.flag(
-            "particle centre reached a wall (time step too large, stiffness too low or "
-            "forces too strong); wall overlap [m]",
-            particles.id()[i], -1, overlap, Severity::error);
-      }
-      state.force_N[w] = o.force_i_N;
-      result.force_N += o.force_i_N;
-      result.torque_Nm += o.torque_i_Nm;
-      result.stored_energy_J += o.stored_energy_J;
-      result.dissipated_energy_J += o.dissipated_energy_J;
-      result.boundary_work_J += ctx.dt_s * o.work_force_N.dot(walls_[w].velocity_m_s);
+      // Most particles are away from both walls: this test is all they cost (the contact itself
+      // is out of line, so that this function inlines into the body pass).
+      if (!(overlap > 0.0) && !state.history[w].touching) continue;
+      add_contact(particles, i, w, overlap, state, ctx, result);
     }
     return result;
   }
@@ -153,6 +135,32 @@ class PlaneWalls {
   }
 
  private:
+  /// The contact of particle i with wall w at `overlap` [m], added to result.
+  [[gnu::noinline]] void add_contact(const Particles& particles, Index i, std::size_t w, double overlap,
+                                     particle_state_type& state, const StepContext& ctx, BodyResult& result) const noexcept {
+    const double radius = particles.radius()[i];
+    const ContactInput input{w == lower ? Vec3(-Vec3::UnitZ()) : Vec3(Vec3::UnitZ()),
+                             overlap,
+                             particles.velocity()[i] - walls_[w].velocity_m_s,
+                             particles.angular_velocity()[i],
+                             Vec3::Zero(),
+                             radius,
+                             0.0};
+    const ContactOutcome o = evaluate_contact(law_, input, state.history[w], ctx.dt_s);
+    if (overlap >= radius) {
+      ctx.flag(
+          "particle centre reached a wall (time step too large, stiffness too low or "
+          "forces too strong); wall overlap [m]",
+          particles.id()[i], -1, overlap, Severity::error);
+    }
+    state.force_N[w] = o.force_i_N;
+    result.force_N += o.force_i_N;
+    result.torque_Nm += o.torque_i_Nm;
+    result.stored_energy_J += o.stored_energy_J;
+    result.dissipated_energy_J += o.dissipated_energy_J;
+    result.boundary_work_J += ctx.dt_s * o.work_force_N.dot(walls_[w].velocity_m_s);
+  }
+
   static const Domain& checked_bounds(const Domain& domain) {
     if (domain.periodic(axis::z)) {
       throw InvalidArgument("PlaneWalls domain periodic z", "true",

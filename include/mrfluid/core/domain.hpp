@@ -63,7 +63,11 @@ class Domain {
   void wrap(Vec3& position, ImageCount& image) const noexcept {
     for (int k = 0; k < 3; ++k) {
       if (!periodic_[static_cast<std::size_t>(k)]) continue;
-      const double shift = std::floor((position[k] - lo_[k]) * inverse_length_[k]);
+      // Almost every position is still inside the box: a compare, where floor would be a
+      // library call without SSE4.1 (the same result: floor of a value in [0, 1) is 0).
+      const double boxes = (position[k] - lo_[k]) * inverse_length_[k];
+      if (boxes >= 0.0 && boxes < 1.0) continue;
+      const double shift = std::floor(boxes);
       // A position that is not finite or absurdly far away (a diverging run) is left for the
       // caller's finiteness check rather than overflowing the image counter.
       if (!(std::abs(shift) < 1e9)) continue;

@@ -8,6 +8,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
+
+/// Promises the compiler that a pointer is the only way to the memory it points at (hot loops
+/// over flat arrays). g++, clang++ and MSVC all spell it __restrict.
+#define MRFLUID_RESTRICT __restrict
 
 namespace mrfluid {
 
@@ -37,6 +42,24 @@ inline constexpr int z = 2;
 template <class ContiguousVec3Range>
 [[nodiscard]] auto flat_data(ContiguousVec3Range& range) noexcept -> decltype(range.data()->data()) {
   return range.empty() ? nullptr : range.data()->data();
+}
+
+/// True when every component of every vector in `range` is finite. A screen for the per-step
+/// checks: x - x is 0 for a finite x and NaN otherwise, so a sum of them is 0 exactly when all
+/// are finite. Eight independent partial sums, so that the loop vectorizes and no addition waits
+/// on the one before; a caller looks for the culprit only when the screen fails.
+[[nodiscard]] inline bool all_finite(std::span<const Vec3> range) noexcept {
+  const double* x = flat_data(range);
+  const std::size_t count = 3 * range.size();
+  double partial[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  std::size_t k = 0;
+  for (; k + 8 <= count; k += 8) {
+    for (std::size_t j = 0; j < 8; ++j) partial[j] += x[k + j] - x[k + j];
+  }
+  for (; k < count; ++k) partial[0] += x[k] - x[k];
+  const double sum = ((partial[0] + partial[1]) + (partial[2] + partial[3])) +
+                     ((partial[4] + partial[5]) + (partial[6] + partial[7]));
+  return sum == 0.0;
 }
 
 }  // namespace mrfluid

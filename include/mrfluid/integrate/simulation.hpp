@@ -419,6 +419,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     const auto f = particles_.force();
     const auto t = particles_.torque();
     const auto v = particles_.velocity();
+    if (all_finite(f) && all_finite(t) && all_finite(v)) return;  // the screen; else find who
     for (Index i = 0; i < particles_.size(); ++i) {
       const char* cause = nullptr;
       if (!is_finite(f[i])) cause = "non-finite force on a particle (diverging run), |F| [N]";
