@@ -94,10 +94,17 @@ class PlaneWalls {
       const double gap_m = w == lower ? z - walls_[w].z_m : walls_[w].z_m - z;
       const double overlap = radius - gap_m;
       state.force_N[w].setZero();
-      // Most particles are away from both walls: this test is all they cost (the contact itself
-      // is out of line, so that this function inlines into the body pass).
+      // Most particles are away from both walls: this test is all they cost. The contact itself
+      // is out of line and returns its result by value, so that this function inlines into the
+      // body pass and `result` stays in registers (passing it by reference put it in memory,
+      // and the pass's vector loads of it stalled on the scalar stores).
       if (!(overlap > 0.0) && !state.history[w].touching) continue;
-      add_contact(particles, i, w, overlap, state, ctx, result);
+      const BodyResult c = contact(particles, i, w, overlap, state, ctx);
+      result.force_N += c.force_N;
+      result.torque_Nm += c.torque_Nm;
+      result.stored_energy_J += c.stored_energy_J;
+      result.dissipated_energy_J += c.dissipated_energy_J;
+      result.boundary_work_J += c.boundary_work_J;
     }
     return result;
   }
@@ -135,9 +142,9 @@ class PlaneWalls {
   }
 
  private:
-  /// The contact of particle i with wall w at `overlap` [m], added to result.
-  [[gnu::noinline]] void add_contact(const Particles& particles, Index i, std::size_t w, double overlap,
-                                     particle_state_type& state, const StepContext& ctx, BodyResult& result) const noexcept {
+  /// The contact of particle i with wall w at `overlap` [m].
+  [[gnu::noinline]] BodyResult contact(const Particles& particles, Index i, std::size_t w, double overlap,
+                                       particle_state_type& state, const StepContext& ctx) const noexcept {
     const double radius = particles.radius()[i];
     const ContactInput input{w == lower ? Vec3(-Vec3::UnitZ()) : Vec3(Vec3::UnitZ()),
                              overlap,
@@ -154,11 +161,8 @@ class PlaneWalls {
           particles.id()[i], -1, overlap, Severity::error);
     }
     state.force_N[w] = o.force_i_N;
-    result.force_N += o.force_i_N;
-    result.torque_Nm += o.torque_i_Nm;
-    result.stored_energy_J += o.stored_energy_J;
-    result.dissipated_energy_J += o.dissipated_energy_J;
-    result.boundary_work_J += ctx.dt_s * o.work_force_N.dot(walls_[w].velocity_m_s);
+    return BodyResult{o.force_i_N, o.torque_i_Nm, o.stored_energy_J, o.dissipated_energy_J,
+                      ctx.dt_s * o.work_force_N.dot(walls_[w].velocity_m_s)};
   }
 
   static const Domain& checked_bounds(const Domain& domain) {

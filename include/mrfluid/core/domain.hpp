@@ -50,9 +50,10 @@ class Domain {
       // Most separations (neighbour candidates, per-step displacements) lie within half a box,
       // where nearbyint would give 0: that test is a compare, while nearbyint is a library call
       // without SSE4.1. The result is the same bit for bit either way.
+      // The rare far case is out of line, so that this function inlines into the pair loops.
       const double boxes = separation[k] * inverse_length_[k];
       if (periodic_[static_cast<std::size_t>(k)] && !(std::abs(boxes) < 0.5)) {
-        separation[k] -= length_[k] * std::nearbyint(boxes);
+        separation[k] = nearest_image_component(separation[k], boxes, k);
       }
     }
     return separation;
@@ -94,6 +95,10 @@ class Domain {
   }
 
  private:
+  [[gnu::noinline]] double nearest_image_component(double separation, double boxes, int k) const noexcept {
+    return separation - length_[k] * std::nearbyint(boxes);
+  }
+
   Vec3 lo_;
   Vec3 hi_;
   std::array<bool, 3> periodic_;

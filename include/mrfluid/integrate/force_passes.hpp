@@ -103,13 +103,13 @@ class ForcePasses {
             forces.for_each([&](const auto& p, auto index) {
               using P = std::decay_t<decltype(p)>;
               if constexpr (BodyForce<P>) {
-                BodyResult b;
-                if constexpr (HasParticleState<P>) {
-                  b = p.body_force(particles, i,
-                                   states.template states<decltype(index)::value>()[i], local);
-                } else {
-                  b = p.body_force(particles, i, local);
-                }
+                const BodyResult b = [&] {
+                  if constexpr (HasParticleState<P>) {
+                    return p.body_force(particles, i, states.template states<decltype(index)::value>()[i], local);
+                  } else {
+                    return p.body_force(particles, i, local);
+                  }
+                }();
                 f[i] += b.force_N;
                 t[i] += b.torque_Nm;
                 sums.stored_J += b.stored_energy_J;

@@ -139,10 +139,9 @@ class DragKick {
     const double* MRFLUID_RESTRICT gain = c.gain.data();
     const double* MRFLUID_RESTRICT inertia = c.inertia.data();
     const double* MRFLUID_RESTRICT drive = c.drive.data();
-    double twice_work = 0.0;
-    for (Index i = begin; i < end; ++i) {
-      // The three components written out, so that the loop over particles is the one the
-      // compiler vectorizes.
+    // One particle: the three components written out, so that the loop over particles is the
+    // one the compiler vectorizes. Returns twice its drag work.
+    auto particle = [&](Index i) {
       const double x0 = v[3 * i], x1 = v[3 * i + 1], x2 = v[3 * i + 2];
       const double f0 = f[3 * i], f1 = f[3 * i + 1], f2 = f[3 * i + 2];
       const double y0 = decay[i] * x0 + gain[i] * f0 + drive[3 * i];
@@ -151,10 +150,18 @@ class DragKick {
       v[3 * i] = y0;
       v[3 * i + 1] = y1;
       v[3 * i + 2] = y2;
-      twice_work += ((inertia[i] * (y0 - x0) - h * f0) * (x0 + y0) + (inertia[i] * (y1 - x1) - h * f1) * (x1 + y1)) +
-                    (inertia[i] * (y2 - x2) - h * f2) * (x2 + y2);
+      return ((inertia[i] * (y0 - x0) - h * f0) * (x0 + y0) + (inertia[i] * (y1 - x1) - h * f1) * (x1 + y1)) +
+             (inertia[i] * (y2 - x2) - h * f2) * (x2 + y2);
+    };
+    // Four partial sums, so that no addition waits on the one before (a fixed order: the same
+    // result for the same block every time).
+    double partial[4] = {0.0, 0.0, 0.0, 0.0};
+    Index i = begin;
+    for (; i + 4 <= end; i += 4) {
+      for (Index j = 0; j < 4; ++j) partial[j] += particle(i + j);
     }
-    return 0.5 * twice_work;
+    for (; i < end; ++i) partial[0] += particle(i);
+    return 0.5 * ((partial[0] + partial[1]) + (partial[2] + partial[3]));
   }
 
   /// Without drag: v' = v + (h / m_eff) F.

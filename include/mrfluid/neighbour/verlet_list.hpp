@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <type_traits>
 #include <utility>
@@ -72,10 +73,7 @@ class VerletList {
     } else if (d.lo() != lo_m_ || d.hi() != hi_m_ || d.periodicity() != periodic_) {
       reason = RebuildReason::domain;
     } else {
-      double largest_sq = 0.0;
-      for (std::size_t i = 0; i < x.size(); ++i) {
-        largest_sq = std::max(largest_sq, d.minimum_image(x[i] - reference_[i]).squaredNorm());
-      }
+      const double largest_sq = largest_displacement_sq(x, d);
       max_displacement_m_ = std::sqrt(largest_sq);
       const double half_skin = 0.5 * skin_m_;
       if (largest_sq > half_skin * half_skin) reason = RebuildReason::displacement;
@@ -154,6 +152,44 @@ class VerletList {
   }
 
  private:
+  /// The largest squared displacement [m^2] since the build. Both positions lie in the box, so
+  /// on a periodic axis a component's shortest image has magnitude min(|dx|, L - |dx|), the
+  /// minimum image without its division or branch (for positions outside the box it can only
+  /// overestimate, i.e. rebuild early); four partial maxima (selects), so that the loop
+  /// vectorizes.
+  double largest_displacement_sq(std::span<const Vec3> x, const Domain& d) const noexcept {
+    const double* now = flat_data(x);
+    const double* then = flat_data(reference_);
+    double period[3];
+    for (int k = 0; k < 3; ++k) {
+      period[k] = d.periodic(k) ? d.length()[k] : std::numeric_limits<double>::infinity();
+    }
+    auto displacement_sq = [&](std::size_t i) {
+      double sq = 0.0;
+      for (std::size_t k = 0; k < 3; ++k) {
+        double a = std::abs(now[3 * i + k] - then[3 * i + k]);
+        const double other = period[k] - a;
+        a = other < a ? other : a;
+        sq += a * a;
+      }
+      return sq;
+    };
+    double largest[4] = {0.0, 0.0, 0.0, 0.0};
+    std::size_t i = 0;
+    for (; i + 4 <= x.size(); i += 4) {
+      for (std::size_t j = 0; j < 4; ++j) {
+        const double sq = displacement_sq(i + j);
+        largest[j] = sq > largest[j] ? sq : largest[j];
+      }
+    }
+    for (; i < x.size(); ++i) {
+      const double sq = displacement_sq(i);
+      largest[0] = sq > largest[0] ? sq : largest[0];
+    }
+    // A NaN position compares false everywhere above; it is the finiteness check's to report.
+    return std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
+  }
+
   double skin_m_;
   Builder builder_;
   bool built_ = false;
