@@ -83,10 +83,11 @@ class PlaneWalls {
     walls_[w].velocity_m_s = velocity_m_s;
   }
 
-  /// Contact of particle i with both walls.
-  [[nodiscard]] BodyResult body_force(const Particles& particles, Index i,
-                                      particle_state_type& state,
-                                      const StepContext& ctx) const noexcept {
+  /// Contact of particle i with both walls. Always inlined into the body pass: a test per wall
+  /// for almost every particle, and g++'s heuristics dropped it whenever the pass grew.
+  [[nodiscard, gnu::always_inline]] BodyResult body_force(const Particles& particles, Index i,
+                                                          particle_state_type& state,
+                                                          const StepContext& ctx) const noexcept {
     BodyResult result;
     const double z = particles.position()[i][axis::z];
     const double radius = particles.radius()[i];

@@ -14,6 +14,7 @@
 #include "mrfluid/core/error.hpp"
 #include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/serialization.hpp"
+#include "mrfluid/integrate/divergence.hpp"
 #include "mrfluid/integrate/force_passes.hpp"
 #include "mrfluid/integrate/forces.hpp"
 #include "mrfluid/integrate/observer.hpp"
@@ -223,20 +224,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       domain_.wrap(x[i], image[i]);
     }
     time_s_ += h;
-    for (Index i = 0; i < particles_.size(); ++i) {
-      if (!is_finite(x[i])) {
-        throw SimulationError(step_ + 1, describe(Flag{"non-finite position of a particle (diverging run), x [m]",
-                                                       particles_.id()[i], -1, x[i].norm(), Severity::error},
-                                                  step_ + 1, time_s_));
-      }
-      if (!domain_.inside_bounded_extent(x[i])) {
-        throw SimulationError(step_ + 1, describe(Flag{"particle centre left the bounded extent of the domain "
-                                                       "(tunnelled through a wall); its coordinate [m]",
-                                                       particles_.id()[i], -1, outside_coordinate(x[i]),
-                                                       Severity::error},
-                                                  step_ + 1, time_s_));
-      }
-    }
+    detail::check_positions(particles_, domain_, step_ + 1, time_s_);
   }
 
   /// Evaluates every policy at the current positions (velocities as they are now).
@@ -290,13 +278,6 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   }
 
  private:
-  double outside_coordinate(const Vec3& x) const noexcept {
-    for (int k = 0; k < 3; ++k) {
-      if (!domain_.periodic(k) && !(x[k] >= domain_.lo()[k] && x[k] <= domain_.hi()[k])) return x[k];
-    }
-    return 0.0;
-  }
-
   template <class... Observers>
   void notify_all(Observers&... observers) {
     if constexpr (sizeof...(Observers) > 0) {
@@ -384,7 +365,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     ledger_.dissipated_J += dissipated;
     ledger_.boundary_work_J += boundary;
     report_flags(ctx);
-    check_finite(ctx);
+    detail::check_finite_state(particles_, ctx);
   }
 
   /// The neighbour search's update (the pair store merges states on a rebuild), then the pair
@@ -411,25 +392,6 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     if (options_.warnings) {
       for (std::size_t k = 0; k < flags_.size(); ++k) {
         options_.warnings(Warning{ctx.step, ctx.time_s, describe(flags_[k], ctx.step, ctx.time_s)});
-      }
-    }
-  }
-
-  void check_finite(const StepContext& ctx) const {
-    const auto f = particles_.force();
-    const auto t = particles_.torque();
-    const auto v = particles_.velocity();
-    if (all_finite(f) && all_finite(t) && all_finite(v)) return;  // the screen; else find who
-    for (Index i = 0; i < particles_.size(); ++i) {
-      const char* cause = nullptr;
-      if (!is_finite(f[i])) cause = "non-finite force on a particle (diverging run), |F| [N]";
-      else if (!is_finite(t[i])) cause = "non-finite torque on a particle (diverging run), |T| [N m]";
-      else if (!is_finite(v[i])) cause = "non-finite velocity of a particle (diverging run), |v| [m/s]";
-      if (cause != nullptr) {
-        throw SimulationError(ctx.step, describe(Flag{cause, particles_.id()[i], -1,
-                                                      std::numeric_limits<double>::quiet_NaN(),
-                                                      Severity::error},
-                                                 ctx.step, ctx.time_s));
       }
     }
   }
