@@ -154,52 +154,40 @@ TEST_CASE("the kick's cached gains follow changed drag, masses and half steps bi
   mrfluid::detail::DragKick cached;
   Particles a = start;
   (void)cached.kick<true>(a, drag, {}, h, 1 << 30);  // fills the cache for this drag and h
-  auto fresh_kick = [&](Particles p, const std::vector<LinearDrag>& d, const std::vector<double>& added, double step) {
-    mrfluid::detail::DragKick fresh;
-    const double work = fresh.kick<true>(p, d, added, step, 1 << 30);
-    return std::pair{p, work};
-  };
   auto same = [](const Particles& x, const Particles& y) {
     for (Index i = 0; i < x.size(); ++i) {
       if (x.velocity()[i] != y.velocity()[i] || x.angular_velocity()[i] != y.angular_velocity()[i]) return false;
     }
     return true;
   };
+  // The cached kick from `start` (after an invalidation, as the Simulation does after every
+  // evaluation, unless told not to) against a fresh DragKick's: velocities and work bit for bit.
+  auto agrees_with_fresh = [&](const std::vector<LinearDrag>& d, const std::vector<double>& added, double step,
+                               bool invalidate) {
+    if (invalidate) cached.invalidate();
+    Particles b = start;
+    const double work = cached.kick<true>(b, d, added, step, 1 << 30);
+    Particles want = start;
+    mrfluid::detail::DragKick fresh;
+    const double want_work = fresh.kick<true>(want, d, added, step, 1 << 30);
+    return same(b, want) && work == want_work;
+  };
   SUBCASE("one particle's drag changes") {
     drag[17].translational_kg_s *= 1.5;
-    cached.invalidate();
-    Particles b = start;
-    const double work = cached.kick<true>(b, drag, {}, h, 1 << 30);
-    const auto [want, want_work] = fresh_kick(start, drag, {}, h);
-    CHECK(same(b, want));
-    CHECK(work == want_work);
+    CHECK(agrees_with_fresh(drag, {}, h, true));
   }
   SUBCASE("the fluid velocity changes (the gains stay, the drive follows)") {
     drag[5].fluid_velocity_m_s = Vec3(0.3, -0.1, 0.2);
     drag[6].fluid_angular_velocity_rad_s = Vec3(4, 0, 0);
-    cached.invalidate();
-    Particles b = start;
-    const double work = cached.kick<true>(b, drag, {}, h, 1 << 30);
-    const auto [want, want_work] = fresh_kick(start, drag, {}, h);
-    CHECK(same(b, want));
-    CHECK(work == want_work);
+    CHECK(agrees_with_fresh(drag, {}, h, true));
   }
   SUBCASE("an added mass appears") {
     std::vector<double> added(start.size(), 0.0);
     added[30] = 0.5 * start.mass()[30];
-    cached.invalidate();
-    Particles b = start;
-    const double work = cached.kick<true>(b, drag, added, h, 1 << 30);
-    const auto [want, want_work] = fresh_kick(start, drag, added, h);
-    CHECK(same(b, want));
-    CHECK(work == want_work);
+    CHECK(agrees_with_fresh(drag, added, h, true));
   }
   SUBCASE("the half step changes without an invalidation") {
-    Particles b = start;
-    const double work = cached.kick<true>(b, drag, {}, 0.5 * h, 1 << 30);
-    const auto [want, want_work] = fresh_kick(start, drag, {}, 0.5 * h);
-    CHECK(same(b, want));
-    CHECK(work == want_work);
+    CHECK(agrees_with_fresh(drag, {}, 0.5 * h, false));
   }
   SUBCASE("nothing changes: the cached kick repeats the first") {
     cached.invalidate();
