@@ -66,6 +66,41 @@ void BM_Drag_SchillerNaumann_Couette(benchmark::State& s) {
 void BM_RotationalDrag_Couette(benchmark::State& s) {
   linear_drag_hook(s, fluid::RotationalDrag<fluid::CouetteFlow>{kOil, kCouette});
 }
+// The Simulation's exact drag kick (integrate/relaxation.hpp) of all particles over a half step,
+// translation and rotation with the drag work, one thread (items = particle-kicks). Cached: the
+// gains reused (the kick before an evaluation, or after one with an unchanged Stokes drag).
+// Refresh: every kick after an evaluation whose drag changed (Schiller-Naumann), i.e. the gains'
+// divisions and series every time. The forces are set so that no velocity decays to subnormals.
+void drag_kick(benchmark::State& state, bool refresh) {
+  Particles p = spheres(static_cast<Index>(state.range(0)));
+  const fluid::StokesDrag<> stokes{kOil};
+  const StepContext ctx{1e-4, 1e-7, 1000, &kSlab, nullptr};
+  std::vector<LinearDrag> drag(p.size());
+  for (Index i = 0; i < p.size(); ++i) {
+    drag[i] = stokes.linear_drag(p, i, ctx);
+    p.force()[i] = Vec3(1e-9, -2e-9, 3e-9);
+    p.torque()[i] = Vec3(1e-16, 2e-16, -1e-16);
+  }
+  detail::DragKick kick;
+  double work = 0.0;
+  bool flip = false;
+  for (auto _ : state) {
+    if (refresh) {
+      kick.invalidate();
+      flip = !flip;
+      // every gamma changed (a multiply per particle, included in the time)
+      for (auto& d : drag) d.translational_kg_s *= flip ? 1.0000001 : 1.0 / 1.0000001;
+    }
+    work += kick.kick<true>(p, drag, {}, 5e-8, std::size_t{1} << 40);
+  }
+  benchmark::DoNotOptimize(work);
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+void BM_DragKick_Cached(benchmark::State& s) { drag_kick(s, false); }
+void BM_DragKick_Refresh(benchmark::State& s) { drag_kick(s, true); }
+BENCHMARK(BM_DragKick_Cached)->Arg(362)->Arg(100000);
+BENCHMARK(BM_DragKick_Refresh)->Arg(362)->Arg(100000);
+
 BENCHMARK(BM_Drag_Stokes_StillFluid)->Arg(1000);
 BENCHMARK(BM_Drag_Stokes_Couette)->Arg(1000);
 BENCHMARK(BM_Drag_Stokes_CouetteStartup)->Arg(1000);
