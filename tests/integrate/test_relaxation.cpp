@@ -176,6 +176,10 @@ TEST_CASE("the kick's cached gains follow changed drag, masses and half steps bi
     drag[17].translational_kg_s *= 1.5;
     CHECK(agrees_with_fresh(drag, {}, h, true));
   }
+  SUBCASE("one particle's rotational drag changes (the translation's gains stay)") {
+    drag[23].rotational_kg_m2_s *= 0.25;
+    CHECK(agrees_with_fresh(drag, {}, h, true));
+  }
   SUBCASE("the fluid velocity changes (the gains stay, the drive follows)") {
     drag[5].fluid_velocity_m_s = Vec3(0.3, -0.1, 0.2);
     drag[6].fluid_angular_velocity_rad_s = Vec3(4, 0, 0);

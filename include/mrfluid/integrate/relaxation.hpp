@@ -175,9 +175,9 @@ class DragKick {
     }
   }
 
-  /// The coefficients of particles [begin, end) for the half step h [s]: the inputs (m_eff,
-  /// gamma) read and, where one of them changed or `recompute`, the gains (a block at a time);
-  /// the drive always.
+  /// The coefficients of particles [begin, end) for the half step h [s]: the inputs (m_eff or
+  /// I, gamma) read and, where one of them changed or `recompute`, the gains of that degree of
+  /// freedom (a block at a time); the drive always.
   template <bool WithDrag>
   void refresh_range(const Particles& particles, std::span<const LinearDrag> drag,
                      std::span<const double> added_mass, double h, Index begin, Index end, bool recompute) {
@@ -185,28 +185,29 @@ class DragKick {
     const double* MRFLUID_RESTRICT moment_of_inertia = particles.inertia().data();
     const double* MRFLUID_RESTRICT extra = added_mass.empty() ? nullptr : added_mass.data();
     // The comparisons are selects, not branches, so that the loops vectorize.
-    double changed = recompute ? 1.0 : 0.0;
+    // Per degree of freedom: a Schiller-Naumann drag changes the translational gamma every
+    // evaluation while the rotational (Stokes) one stays, so only the translation is redone.
+    double translation_changed = recompute ? 1.0 : 0.0;
+    double rotation_changed = translation_changed;
     for (Index i = begin; i < end; ++i) {
       const double m_eff = extra == nullptr ? mass[i] : mass[i] + extra[i];
-      changed = std::equal_to<>{}(m_eff, translation_.inertia[i]) ? changed : 1.0;
+      translation_changed = std::equal_to<>{}(m_eff, translation_.inertia[i]) ? translation_changed : 1.0;
       translation_.inertia[i] = m_eff;
     }
     for (Index i = begin; i < end; ++i) {
-      changed = std::equal_to<>{}(moment_of_inertia[i], rotation_.inertia[i]) ? changed : 1.0;
+      rotation_changed = std::equal_to<>{}(moment_of_inertia[i], rotation_.inertia[i]) ? rotation_changed : 1.0;
       rotation_.inertia[i] = moment_of_inertia[i];
     }
     if constexpr (WithDrag) {
-      changed = read_drag(translation_, drag, begin, end, [](const LinearDrag& d) { return d.translational_kg_s; })
-                    ? changed
-                    : 1.0;
-      changed = read_drag(rotation_, drag, begin, end, [](const LinearDrag& d) { return d.rotational_kg_m2_s; })
-                    ? changed
-                    : 1.0;
+      if (!read_drag(translation_, drag, begin, end, [](const LinearDrag& d) { return d.translational_kg_s; })) {
+        translation_changed = 1.0;
+      }
+      if (!read_drag(rotation_, drag, begin, end, [](const LinearDrag& d) { return d.rotational_kg_m2_s; })) {
+        rotation_changed = 1.0;
+      }
     }
-    if (changed != 0.0) {
-      set_gains<WithDrag>(translation_, h, begin, end);
-      set_gains<WithDrag>(rotation_, h, begin, end);
-    }
+    if (translation_changed != 0.0) set_gains<WithDrag>(translation_, h, begin, end);
+    if (rotation_changed != 0.0) set_gains<WithDrag>(rotation_, h, begin, end);
     if constexpr (WithDrag) {
       set_drive(translation_, drag, begin, end, [](const LinearDrag& d) -> const Vec3& { return d.fluid_velocity_m_s; });
       set_drive(rotation_, drag, begin, end,
