@@ -23,8 +23,10 @@
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -323,4 +325,51 @@ TEST_CASE("runaway detector: with the contact stiffness known, a bond loaded bey
   CHECK(e.magnetic_force_N == 0.0);
   CHECK(e.stiffness_needed_N_m == doctest::Approx(k * 0.2 / 0.1).epsilon(1e-12));
   CHECK(flags.size() == 5);
+}
+
+TEST_CASE("runaway detector: its pair list finds the largest overlap that the all-pairs scan finds") {
+  // The detector checks only the pairs of its own Verlet list. Against an all-pairs scan (written
+  // here) over a random, overlapping, polydisperse packing in a box periodic in x and y, moved
+  // by small random steps (the list reused) and now and then by large jumps (the list rebuilt).
+  const Domain box{Vec3::Zero(), Vec3(60e-6, 60e-6, 40e-6), {true, true, false}};
+  std::mt19937_64 random(12345);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Particles p;
+  for (int k = 0; k < 120; ++k) {  // radii 1.5-2.5 um: a dozen overlapping pairs at a time
+    add(p, Vec3(60e-6 * unit(random), 60e-6 * unit(random), 40e-6 * unit(random)),
+        kA * (0.3 + 0.2 * unit(random)));
+  }
+  auto brute_force = [&] {
+    double worst = 0.0;
+    for (Index i = 0; i < p.size(); ++i) {
+      for (Index j = i + 1; j < p.size(); ++j) {
+        const double contact = p.radius()[i] + p.radius()[j];
+        const double r = box.minimum_image(p.position()[j] - p.position()[i]).norm();
+        worst = std::max(worst, 1.0 - r / contact);
+      }
+    }
+    return worst;
+  };
+  RunawayOverlapParameters watch;
+  watch.overlap_fraction_threshold = 1.0;  // never reports: only the scan is compared
+  RunawayOverlapDetector<VolumeAveragedDipole> detector(watch);
+  StepContext ctx;
+  ctx.domain = &box;
+  int compared = 0;
+  for (int step = 0; step < 400; ++step) {
+    const double jump_m = step % 97 == 96 ? 5e-6 : 0.2e-6;
+    for (Vec3& x : p.position()) {
+      x += jump_m * Vec3(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5);
+      x.z() = std::clamp(x.z(), 0.0, 40e-6);
+      ImageCount image = ImageCount::Zero();
+      box.wrap(x, image);
+    }
+    ctx.step = static_cast<std::uint64_t>(step);
+    detector.end_step(p, ctx);
+    const double expected = brute_force();
+    REQUIRE(expected > 0.0);  // the packing overlaps somewhere
+    CHECK(detector.largest_overlap_fraction() == doctest::Approx(expected).epsilon(1e-14));
+    ++compared;
+  }
+  CHECK(compared == 400);
 }
