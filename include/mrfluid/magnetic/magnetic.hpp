@@ -15,6 +15,8 @@
 #include "mrfluid/magnetic/minimum_image_sum.hpp"
 #include "mrfluid/magnetic/mutual_dipoles.hpp"
 #include "mrfluid/magnetic/mutual_solve.hpp"
+#include "mrfluid/magnetic/near_field_correction.hpp"
+#include "mrfluid/magnetic/near_field_update.hpp"
 #include "mrfluid/magnetic/periodic_field.hpp"
 #include "mrfluid/magnetic/runaway_overlap.hpp"
 #include "mrfluid/magnetic/saturating_magnetization.hpp"

@@ -1,0 +1,282 @@
+#pragma once
+/// \file near_field_update.hpp
+/// Multiple time stepping for the magnetics that also follows the moments: a fast field policy
+/// (core/concepts.hpp, FieldForce) to put after a `Slow<MutualDipoles<Sources, ...>>` in a force
+/// set, with the same applied-field sources, for the linear law (linear_magnetization.hpp).
+///
+/// NearFieldCorrection (near_field_correction.hpp) corrects the held forces of near pairs for
+/// their motion at the moments of the last solve. Between solves the moments lag too: when two
+/// spheres snap together their mutual polarization grows by percents per step (docs/
+/// performance.md). This policy updates the moments of the near block every step on the held
+/// rest of the field, and corrects the near pairs' forces with them.
+///
+/// At a solve (StepContext::slow_refresh) it records the moments m^0 the solve left in Particles,
+/// the positions x^0, the applied field's gradient G_i = grad H_ext(x^0_i) (field_source.hpp),
+/// the near pairs (surface gap below `reach_gap_m`, minimum image) with their separations r^0,
+/// and, per particle, the field of everything but its near pairs:
+///
+///     H_rest,i = m^0_i / alpha_i - sum_{j near i} T(r^0_ij) m^0_j,
+///
+/// alpha_i = 4 pi a_i^3 beta_i (m = alpha H_loc at a converged linear solve, so m^0 / alpha is the
+/// local field: the applied field, the far pairs and every periodic image). T is the pair tensor
+/// of the kernel (dipole.hpp; use the kernel of the scene's DipoleSum). Every step after, with
+/// the current separations r and positions x, `moment_sweeps` Jacobi sweeps
+///
+///     m^(s+1)_i = alpha_i ( H_rest,i + G_i (x_i - x^b_i) + sum_{j near i} T(r_ij) m^(s)_j ),
+///     m^(0) = m^0,
+///
+/// x^b the base position (x^0, until the particle crosses a periodic face; below), G_i the
+/// applied gradient there (G^0_i at the solve),
+///
+/// (a sweep cuts the near block's error by about alpha T ~ 1/4 to 1/2; 0 sweeps keeps m^0, the
+/// NearFieldCorrection) and it adds, for each near pair, the change of its force, and for each
+/// particle the applied field's force on the moment's change,
+///
+///     dF_i = F_ij(m_i, m_j, r_ij) - F_ij(m^0_i, m^0_j, r^0_ij),   dF_j = -dF_i,
+///     dF_i += mu0 (G_i m_i - G^0_i m^0_i)
+///
+/// (the pair terms conserve momentum). The applied field is not periodic (docs/magnetics.md: in
+/// the paper's cell m_x flips sign across the x faces): a particle that crosses a periodic face
+/// gets the applied field's change between the two points in H_rest, and its base moves to the
+/// new point with that point's gradient.
+///
+/// What stays lagged: the far pairs and the other periodic images (the smooth part of the slab
+/// sum, with the slab's demagnetization) in H_rest and their forces on the moments' change, the
+/// change of G along the path, and pairs that came within reach after the solve (they are taken
+/// from the next solve on). Its stored energy is that of NearFieldCorrection, the pair energies'
+/// change at the held moments (the moments' update does work that the ledger does not book).
+/// Particles' moments stay those of the solve; `updated_moments_A_m2()` gives the updated ones.
+/// benchmarks/report_speed_error.cpp measures the force error against a converged solve
+/// (docs/performance.md).
+///
+/// Parameters: reach_gap_m > 0 [m]; moment_sweeps in [0, 16] (default 2). Cost per step: one
+/// kernel evaluation per near pair (its force at the solve is kept) and two fields per near pair
+/// and sweep; O(N) besides; one thread. At each solve: a cell-list search.
+
+#include "mrfluid/core/constants.hpp"
+#include "mrfluid/core/domain.hpp"
+#include "mrfluid/core/error.hpp"
+#include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/particles.hpp"
+#include "mrfluid/core/serialization.hpp"
+#include "mrfluid/core/types.hpp"
+#include "mrfluid/magnetic/dipole.hpp"
+#include "mrfluid/magnetic/field_source.hpp"
+#include "mrfluid/magnetic/linear_magnetization.hpp"
+#include "mrfluid/magnetic/volume_averaged_dipole.hpp"
+#include "mrfluid/neighbour/cell_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace mrfluid::magnetic {
+
+struct NearFieldUpdateParameters {
+  double reach_gap_m = 0.0;  ///< surface gap [m] within which a pair is updated, > 0
+  int moment_sweeps = 2;     ///< Jacobi sweeps of the near block per step, [0, 16]
+
+  void validate() const {
+    require_positive("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
+    if (moment_sweeps < 0 || moment_sweeps > 16) {
+      throw InvalidArgument("NearFieldUpdateParameters::moment_sweeps", std::to_string(moment_sweeps),
+                            "an integer in [0, 16]");
+    }
+  }
+};
+
+/// A near pair as recorded at the last solve.
+struct NearFieldPair {
+  std::uint32_t i = 0, j = 0;
+  Vec3 reference_separation_m = Vec3::Zero();  ///< r^0_ij = x_j - x_i (minimum image) [m]
+  Vec3 solve_force_on_i_N = Vec3::Zero();      ///< F_ij(m^0_i, m^0_j, r^0_ij) [N]
+  double solve_energy_J = 0.0;                 ///< U_ij(m^0_i, m^0_j, r^0_ij) [J]
+};
+
+}  // namespace mrfluid::magnetic
+
+template <>
+struct mrfluid::bitwise_serializable<mrfluid::magnetic::NearFieldPair> : std::true_type {};
+
+namespace mrfluid::magnetic {
+
+template <FieldSource Sources, DipoleKernel Kernel = VolumeAveragedDipole>
+class NearFieldUpdate {
+ public:
+  using Parameters = NearFieldUpdateParameters;
+
+  /// `sources`: the applied field of the scene's MutualDipoles (a copy).
+  NearFieldUpdate(const Parameters& p, Sources sources, Kernel kernel = Kernel{})
+      : parameters_(p), sources_(std::move(sources)), kernel_(std::move(kernel)) {
+    parameters_.validate();
+  }
+  [[nodiscard]] const Parameters& parameters() const noexcept { return parameters_; }
+  /// Mutable: a time-dependent field is changed here as in the MutualDipoles.
+  [[nodiscard]] Sources& sources() noexcept { return sources_; }
+
+  void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx,
+                     FieldOutput& out) {
+    const Index n = particles.size();
+    correction_.assign(n, Vec3::Zero());
+    if (ctx.slow_refresh) {
+      record(particles, domain);
+      updated_ = held_;
+      return;
+    }
+    // Particles added, removed or reordered since the solve: nothing to update until the next.
+    if (!std::equal(ids_.begin(), ids_.end(), particles.id().begin(), particles.id().end())) {
+      updated_.assign(particles.magnetic_moment().begin(), particles.magnetic_moment().end());
+      return;
+    }
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    // Each near pair's kernel at its current separation, once per step.
+    now_.resize(pairs_.size());
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      const NearFieldPair& p = pairs_[k];
+      const Vec3 d = domain.minimum_image(x[p.j] - x[p.i]);
+      const double r = d.norm();
+      now_[k] = r > 0.0 ? PairNow{kernel_.coupling(r, a[p.i], a[p.j]), d / r, r} : PairNow{};
+    }
+    // The rest of the field, moved along the applied field's gradient.
+    rebase_wrapped(x, domain);
+    moved_field_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      moved_field_[i] = rest_field_[i] + applied_gradient_[i] * domain.minimum_image(x[i] - base_position_[i]);
+    }
+    updated_ = held_;
+    for (int sweep = 0; sweep < parameters_.moment_sweeps; ++sweep) {
+      field_ = moved_field_;
+      for (std::size_t k = 0; k < pairs_.size(); ++k) {
+        const NearFieldPair& p = pairs_[k];
+        field_[p.i] += now_[k].coupling.field(now_[k].unit, updated_[p.j]);
+        field_[p.j] += now_[k].coupling.field(now_[k].unit, updated_[p.i]);
+      }
+      for (Index i = 0; i < n; ++i) updated_[i] = polarizability_[i] * field_[i];
+    }
+    double energy_J = 0.0;
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      const NearFieldPair& p = pairs_[k];
+      const PairNow& now = now_[k];
+      if (!(now.distance_m > 0.0)) continue;
+      const Vec3 df = now.coupling.force_on_i(now.unit, now.distance_m, updated_[p.i], updated_[p.j]) -
+                      p.solve_force_on_i_N;
+      correction_[p.i] += df;
+      correction_[p.j] -= df;
+      energy_J += now.coupling.energy(now.unit, held_[p.i], held_[p.j]) - p.solve_energy_J;
+    }
+    for (Index i = 0; i < n; ++i) {
+      correction_[i] += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
+      out.force_N[i] += correction_[i];
+    }
+    out.stored_energy_J = energy_J;
+  }
+
+  /// The forces this policy added at the last evaluation [N] (zero on a solve step).
+  [[nodiscard]] std::span<const Vec3> last_correction_N() const noexcept { return correction_; }
+  /// The near block's moments at the last evaluation [A m^2] (the solve's elsewhere).
+  [[nodiscard]] std::span<const Vec3> updated_moments_A_m2() const noexcept { return updated_; }
+  /// The near pairs recorded at the last solve.
+  [[nodiscard]] std::span<const NearFieldPair> near_pairs() const noexcept { return pairs_; }
+
+  /// Checkpoint: what the last solve left (so that a restarted run repeats bit for bit).
+  void save(OutArchive& out) const {
+    out.write(pairs_);
+    out.write(held_);
+    out.write(rest_field_);
+    out.write(polarizability_);
+    out.write(base_position_);
+    out.write(applied_gradient_);
+    out.write(solve_gradient_);
+    out.write(ids_);
+  }
+  void load(InArchive& in) {
+    in.read(pairs_);
+    in.read(held_);
+    in.read(rest_field_);
+    in.read(polarizability_);
+    in.read(base_position_);
+    in.read(applied_gradient_);
+    in.read(solve_gradient_);
+    in.read(ids_);
+  }
+
+ private:
+  /// At a solve: the held moments, the near pairs and the rest of each particle's field.
+  void record(const Particles& particles, const Domain& domain) {
+    const Index n = particles.size();
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    const auto mu_r = particles.relative_permeability();
+    held_.assign(particles.magnetic_moment().begin(), particles.magnetic_moment().end());
+    base_position_.assign(x.begin(), x.end());
+    ids_.assign(particles.id().begin(), particles.id().end());
+    polarizability_.resize(n);
+    rest_field_.resize(n);
+    applied_gradient_.resize(n);
+    solve_gradient_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      applied_gradient_[i] = field_and_gradient(sources_, x[i]).grad_H_A_m2;
+      polarizability_[i] = sphere_polarizability_m3(a[i], mu_r[i]);
+      solve_gradient_[i] = applied_gradient_[i];
+      rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
+    }
+    pairs_.clear();
+    if (n >= 2) search_.update(particles, domain, parameters_.reach_gap_m);
+    for (const neighbour::Pair& pair : n >= 2 ? search_.pairs() : std::span<const neighbour::Pair>{}) {
+      const Vec3 d = domain.minimum_image(x[pair.j] - x[pair.i]);
+      const double r = d.norm();
+      if (!(r > 0.0)) continue;
+      const DipoleCoupling c = kernel_.coupling(r, a[pair.i], a[pair.j]);
+      const Vec3 unit = d / r;
+      pairs_.push_back({pair.i, pair.j, d, c.force_on_i(unit, r, held_[pair.i], held_[pair.j]),
+                        c.energy(unit, held_[pair.i], held_[pair.j])});
+      rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
+      rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
+    }
+  }
+
+  /// A particle that crossed a periodic face since its base position (the wrapped position
+  /// jumped by more than half a period) sits in another part of the applied field, which is not
+  /// periodic (docs/magnetics.md): its rest field takes the applied field's change between the
+  /// two points, and its base moves there with the gradient of the new point.
+  void rebase_wrapped(std::span<const Vec3> x, const Domain& domain) {
+    const Vec3 half = 0.5 * domain.length();
+    for (Index i = 0; i < x.size(); ++i) {
+      const Vec3 jump = x[i] - base_position_[i];
+      bool wrapped = false;
+      for (int q = 0; q < 3; ++q) wrapped = wrapped || (domain.periodic(q) && std::abs(jump[q]) > half[q]);
+      if (!wrapped) continue;
+      const FieldAndGradient there = field_and_gradient(sources_, x[i]);
+      rest_field_[i] += there.H_A_m - field_and_gradient(sources_, base_position_[i]).H_A_m;
+      base_position_[i] = x[i];
+      applied_gradient_[i] = there.grad_H_A_m2;
+    }
+  }
+
+  /// A near pair's kernel at the current step.
+  struct PairNow {
+    DipoleCoupling coupling;
+    Vec3 unit = Vec3::UnitX();  ///< n_ij
+    double distance_m = 0.0;    ///< |r_ij| [m]; 0: coincident centres, skipped
+  };
+
+  Parameters parameters_;
+  Sources sources_;
+  [[no_unique_address]] Kernel kernel_{};
+  neighbour::CellList search_;
+  std::vector<NearFieldPair> pairs_;
+  std::vector<Vec3> held_, base_position_, rest_field_, moved_field_, updated_, field_, correction_;
+  std::vector<Mat3> applied_gradient_;  ///< grad H_ext at the base position [A/m^2]
+  std::vector<Mat3> solve_gradient_;    ///< grad H_ext at the solve's position [A/m^2]
+  std::vector<PairNow> now_;
+  std::vector<double> polarizability_;
+  std::vector<ParticleId> ids_;
+};
+
+}  // namespace mrfluid::magnetic

@@ -1,0 +1,212 @@
+// Multiple time stepping with the near block's moments followed every step
+// (magnetic/near_field_update.hpp), against a converged mutual solve (mutual_dipoles.hpp, CG to
+// 1e-13) on the moved configuration:
+//  - with every pair within reach, no other images and an applied field linear in x (so that its
+//    gradient is the same everywhere), the Jacobi sweeps converge to that solve (forces and
+//    moments), and a lone sphere gets alpha H(x) and mu0 G m exactly;
+//  - with a short reach, the error falls from the held forces' to the fixed-moment
+//    correction's (0 sweeps) and with each sweep;
+//  - momentum: the added pair forces sum to zero;
+//  - a checkpoint after a solve continues bit for bit.
+#include <doctest/doctest.h>
+#include <mrfluid/core/serialization.hpp>
+#include <mrfluid/magnetic/field_source.hpp>
+#include <mrfluid/magnetic/isolated_sum.hpp>
+#include <mrfluid/magnetic/linear_magnetization.hpp>
+#include <mrfluid/magnetic/mutual_dipoles.hpp>
+#include <mrfluid/magnetic/near_field_update.hpp>
+#include <mrfluid/magnetic/volume_averaged_dipole.hpp>
+
+#include "dipole_test_support.hpp"
+
+#include <cmath>
+#include <vector>
+
+using namespace mrfluid;
+using namespace mrfluid::magnetic;
+using namespace mrfluid::magnetic::test_support;
+
+namespace {
+using VA = VolumeAveragedDipole;
+constexpr double kH0 = 3e4;  // applied field along z [A/m]
+
+/// H(x) = H0 + G x with G symmetric and traceless (curl- and divergence-free) [A/m].
+struct LinearField {
+  Vec3 H(const Vec3& x) const { return Vec3(0, 0, kH0) + grad_H(x) * x; }
+  Mat3 grad_H(const Vec3& /*x*/) const {
+    Mat3 g;
+    g << 1.0, 0.3, -0.2, 0.3, 1.0, 0.5, -0.2, 0.5, -2.0;
+    return 2e8 * g;  // [A/m^2]: H changes by ~3% over a diameter
+  }
+};
+using Update = NearFieldUpdate<LinearField, VA>;
+using Solve = MutualDipoles<LinearField, LinearMagnetization, IsolatedSum<VA>>;
+
+Solve converged() {
+  return Solve{LinearField{}, LinearMagnetization{},
+               MutualSolverParameters{.relative_tolerance = 1e-13, .warm_start = false}};
+}
+
+/// A chain of four spheres along z (gaps 0.3 a) beside a fifth one, at the solve; then moved:
+/// the chain closes to touching distance and tilts, the fifth comes nearer.
+Particles configuration(bool moved) {
+  Particles p;
+  const double pitch = moved ? 2.02 * kA : 2.3 * kA;
+  const double tilt = moved ? 0.15 : 0.0;
+  for (int k = 0; k < 4; ++k) add(p, Vec3(tilt * k * kA, 0, k * pitch));
+  add(p, Vec3(moved ? 2.6 * kA : 3.0 * kA, 0.2 * kA, 1.1 * kA));
+  return p;
+}
+
+double relative_rms(const std::vector<Vec3>& f, const std::vector<Vec3>& reference) {
+  double e = 0.0, norm = 0.0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    e += (f[i] - reference[i]).squaredNorm();
+    norm += reference[i].squaredNorm();
+  }
+  return std::sqrt(e / norm);
+}
+
+struct Applied {
+  std::vector<Vec3> force, moment, correction, held_moment;
+};
+
+/// The forces a multiple-time-step run applies on the moved configuration: the solve's on the
+/// first, held, plus the policy's correction.
+Applied applied(const NearFieldUpdateParameters& parameters, Particles before = configuration(false),
+                Particles after = configuration(true), const Domain& domain = kOpen) {
+  Solve solve = converged();
+  const Evaluation held = evaluate(solve, before);
+  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+  Update update(parameters, LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.compute_field(before, domain, StepContext{0.0, 1e-7, 0, &domain, &flags, true}, out);
+  for (const Vec3& v : f) CHECK(v.norm() == 0.0);  // nothing added at a solve
+
+  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+  update.compute_field(after, domain, StepContext{1e-7, 1e-7, 1, &domain, &flags, false}, out);
+  Applied a;
+  for (std::size_t i = 0; i < f.size(); ++i) a.force.push_back(held.force[i] + f[i]);
+  a.moment.assign(update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end());
+  a.correction = f;
+  a.held_moment = held.moment;
+  return a;
+}
+}  // namespace
+
+TEST_CASE("near-field update: with every pair in reach the sweeps converge to the mutual solve") {
+  Solve solve = converged();
+  const Evaluation exact = evaluate(solve, configuration(true));
+  const Evaluation held = evaluate(solve, configuration(false));
+  const double held_error = relative_rms(held.force, exact.force);
+  double previous = held_error;
+  MESSAGE("held forces: RMS error " << held_error);
+  for (const int sweeps : {0, 1, 2, 4, 8, 16}) {
+    const Applied a = applied({.reach_gap_m = 1.0, .moment_sweeps = sweeps});
+    const double error = relative_rms(a.force, exact.force);
+    const double moment_error = relative_rms(a.moment, exact.moment);
+    MESSAGE(sweeps << " sweeps: force error " << error << ", moment error " << moment_error);
+    CHECK(error < previous);
+    previous = error;
+    // Momentum: the pair terms cancel, what is left is the applied field's force on the change
+    // of the moments, mu0 G sum_i (m_i - m^0_i) (G the same everywhere).
+    Vec3 total = Vec3::Zero(), moment_change = Vec3::Zero();
+    double scale = 0.0;
+    for (std::size_t i = 0; i < a.correction.size(); ++i) {
+      total += a.correction[i];
+      scale += a.correction[i].norm();
+      moment_change += a.moment[i] - a.held_moment[i];
+    }
+    const Vec3 applied_part = kMu0 * (LinearField{}.grad_H(Vec3::Zero()) * moment_change);
+    CHECK((total - applied_part).norm() <= 1e-12 * scale);
+    if (sweeps == 16) {
+      CHECK(error < 1e-4);
+      CHECK(moment_error < 1e-4);
+    }
+  }
+}
+
+TEST_CASE("near-field update: a lone sphere moved in the gradient gets alpha H(x) and mu0 G m") {
+  Particles before, after;
+  add(before, Vec3(1e-6, -2e-6, 3e-6));
+  add(after, Vec3(4e-6, 1e-6, -2e-6));
+  const Applied a = applied({.reach_gap_m = kA, .moment_sweeps = 1}, before, after);
+  const double alpha_1 = sphere_polarizability_m3(kA, 3000.0);
+  const Vec3 m = alpha_1 * LinearField{}.H(after.position()[0]);
+  const Vec3 f = kMu0 * (LinearField{}.grad_H(Vec3::Zero()) * m);
+  CHECK((a.moment[0] - m).norm() <= 1e-12 * m.norm());
+  CHECK((a.force[0] - f).norm() <= 1e-12 * f.norm());
+}
+
+TEST_CASE("near-field update: a sphere crossing a periodic face gets the field of where it is") {
+  // The applied field is not periodic: across the x face at x = 0 = L, H jumps by G_xx L e_x.
+  const Domain cell{Vec3(0, -1, -1), Vec3(40e-6, 1, 1), {true, false, false}};
+  Particles before, after;
+  add(before, Vec3(39.6e-6, 1e-6, 2e-6));
+  add(after, Vec3(0.3e-6, 1.2e-6, 2e-6));  // moved by 0.7 um in +x, wrapped
+  const Applied a = applied({.reach_gap_m = kA, .moment_sweeps = 1}, before, after, cell);
+  const double alpha_1 = sphere_polarizability_m3(kA, 3000.0);
+  const Vec3 m = alpha_1 * LinearField{}.H(after.position()[0]);
+  const Vec3 f = kMu0 * (LinearField{}.grad_H(Vec3::Zero()) * m);
+  CHECK((a.moment[0] - m).norm() <= 1e-12 * m.norm());
+  CHECK((a.force[0] - f).norm() <= 1e-12 * f.norm());
+  // Without the re-basing the moment would be alpha H(x^0 + 0.7 um e_x), 20% off here.
+  const Vec3 unwrapped = alpha_1 * LinearField{}.H(before.position()[0] + Vec3(0.7e-6, 0.2e-6, 0));
+  CHECK((unwrapped - m).norm() > 0.1 * m.norm());
+}
+
+TEST_CASE("near-field update: a short reach, sweeps against the held forces and 0 sweeps") {
+  Solve solve = converged();
+  const Evaluation exact = evaluate(solve, configuration(true));
+  const Evaluation held = evaluate(solve, configuration(false));
+  const double held_error = relative_rms(held.force, exact.force);
+  // Reach 0.7 a: the chain's neighbours and the fifth sphere's nearest partner, not the rest
+  // (whose field stays held). Each sweep cuts the near block's moment error by the Jacobi
+  // factor (0.42 in the case above, from 8 to 16 sweeps), down to what the held far pairs leave.
+  auto error = [&](int sweeps) {
+    return relative_rms(applied({.reach_gap_m = 0.7 * kA, .moment_sweeps = sweeps}).force, exact.force);
+  };
+  const double fixed_moments = error(0), two_sweeps = error(2), converged_block = error(16);
+  MESSAGE("held " << held_error << ", fixed moments " << fixed_moments << ", two sweeps " << two_sweeps
+                  << ", 16 sweeps " << converged_block);
+  CHECK(fixed_moments < held_error);
+  CHECK(two_sweeps < 0.5 * fixed_moments);
+  CHECK(converged_block < two_sweeps);
+}
+
+TEST_CASE("near-field update: a checkpoint taken after a solve continues bit for bit") {
+  Particles before = configuration(false);
+  Solve solve = converged();
+  const Evaluation held = evaluate(solve, before);
+  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+  Update original({.reach_gap_m = 0.7 * kA, .moment_sweeps = 3}, LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  original.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  OutArchive archive;
+  original.save(archive);
+  Update restored({.reach_gap_m = 0.7 * kA, .moment_sweeps = 3}, LinearField{});
+  InArchive in(archive.bytes());
+  restored.load(in);
+  CHECK(in.at_end());
+  Particles after = configuration(true);
+  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+  const StepContext next{1e-7, 1e-7, 1, &kOpen, &flags, false};
+  std::vector<Vec3> f1(after.size(), Vec3::Zero()), f2 = f1;
+  FieldOutput out1{f1, t, m, 0.0}, out2{f2, t, m, 0.0};
+  original.compute_field(after, kOpen, next, out1);
+  restored.compute_field(after, kOpen, next, out2);
+  CHECK(original.near_pairs().size() == restored.near_pairs().size());
+  for (std::size_t i = 0; i < f1.size(); ++i) CHECK(f1[i] == f2[i]);
+  CHECK(out1.stored_energy_J == out2.stored_energy_J);
+}
+
+TEST_CASE("near-field update: parameters are checked") {
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 0.0}, LinearField{}),
+                       doctest::Contains("NearFieldUpdateParameters::reach_gap_m"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_sweeps = 17}, LinearField{}),
+                       doctest::Contains("[0, 16]"), InvalidArgument);
+}
