@@ -65,6 +65,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <span>
@@ -253,7 +254,7 @@ class RunawayOverlapDetector {
                                                                         const Domain& domain) {
     const double skin_m = 0.25 * particles.max_radius();
     if (!(skin_m > 0.0)) return {};
-    if (!candidates_ || candidate_skin_m_ != skin_m) {
+    if (!candidates_ || !std::equal_to<>{}(candidate_skin_m_, skin_m)) {
       candidates_.emplace(skin_m);
       candidate_skin_m_ = skin_m;
     }
