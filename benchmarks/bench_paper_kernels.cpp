@@ -11,12 +11,17 @@
 //                               capped at one iteration, from the previous moments); items =
 //                               particles
 //   BM_Paper_FieldSources       the magnets' field and gradient at every particle; items = particles
+//   BM_Paper_NearFieldUpdate    one step of magnetic::NearFieldUpdate between solves (reach
+//                               [um], sweeps): the near pairs' kernels, the moment sweeps and the
+//                               force changes; items = near pairs
 #include "paper_physics.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <mrfluid/magnetic/mutual_solve.hpp>
+#include <mrfluid/magnetic/near_field_update.hpp>
 
+#include <algorithm>
 #include <vector>
 
 namespace {
@@ -118,5 +123,28 @@ void BM_Paper_FieldSources(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(k.particles.size()));
 }
 BENCHMARK(BM_Paper_FieldSources)->Unit(benchmark::kMicrosecond);
+
+void BM_Paper_NearFieldUpdate(benchmark::State& state) {
+  auto& k = kernels();
+  Particles p = k.particles;
+  std::copy(k.moments.begin(), k.moments.end(), p.magnetic_moment().begin());
+  magnetic::NearFieldUpdate<magnetic::CuboidMagnets, magnetic::VolumeAveragedDipole> update{
+      {.reach_gap_m = static_cast<double>(state.range(0)) * 1e-6, .moment_sweeps = static_cast<int>(state.range(1))},
+      k.magnets};
+  std::vector<Vec3> f(p.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  StepContext refresh = k.ctx;
+  refresh.slow_refresh = true;
+  update.compute_field(p, k.cell, refresh, out);
+  StepContext between = k.ctx;
+  between.slow_refresh = false;
+  for (auto _ : state) {
+    update.compute_field(p, k.cell, between, out);
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(update.near_pairs().size()));
+  state.counters["near_pairs"] = static_cast<double>(update.near_pairs().size());
+}
+BENCHMARK(BM_Paper_NearFieldUpdate)->Args({5, 2})->Args({10, 4})->Args({20, 8})->Args({40, 8})->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -50,9 +50,11 @@ struct Knobs {
   double solver_tolerance = magnetic::MutualSolverParameters{}.relative_tolerance;
   double polarization_T = Config{}.polarization_T;
   double near_field_gap_m = 0.0;  ///< > 0: a NearFieldCorrection with this reach [m] corrects the held forces every step
+  /// >= 0 (with near_field_gap_m > 0): a NearFieldUpdate with this many moment sweeps instead
+  int near_moment_sweeps = -1;
 };
 
-/// `Extra...`: more policies after the paper's (a NearFieldCorrection), the paper's indices kept.
+/// `Extra...`: more policies after the paper's (a NearFieldCorrection or NearFieldUpdate), the paper's indices kept.
 template <class Sum, class... Extra>
 using VariantPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<fluid::StillFluid>,
                               fluid::AddedMass<fluid::StillFluid>, fluid::RotationalDrag<fluid::StillFluid>,

@@ -28,7 +28,7 @@ def main():
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
     ref = [r for r in data if r["knob"] == "reference"]
     default = [r for r in data if r["knob"] == "default"]
-    markers = {"tolerance": "o", "periodic": "s", "interval": "^", "near": "v", "dt": "D"}
+    markers = {"tolerance": "o", "periodic": "s", "interval": "^", "near": "v", "moments": "P", "dt": "D"}
     for knob, marker in markers.items():
         pts = [r for r in data if r["knob"] == knob]
         if not pts:

@@ -5,7 +5,8 @@
 // a 64-cell table, K = 10, dt = 1e-7 s): the mutual solver's relative tolerance; the periodic
 // method and its resolution or cutoff (SlabEwaldSum table cells, MinimumImageSum r_c, ImageSum
 // R_c with the continuum tail); the magnetic interval K (forces held between solves); K with the
-// near-field correction (magnetic/near_field_correction.hpp) and its reach; dt.
+// near-field correction (magnetic/near_field_correction.hpp) and its reach; K with the near-field
+// update (magnetic/near_field_update.hpp: the near block's moments too); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -13,7 +14,7 @@
 //   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
 //                       25 snapshots of each run (a stride coprime with K: all phases of K), F_held the magnetic
 //                       forces the run applies at that step (the held ones, plus the near-field
-//                       correction where it is on), F_ref a fresh solve on that
+//                       correction or update where it is on), F_ref a fresh solve on that
 //                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
 //                       (2.8e-6 from the direct Ewald sum, docs/long_range_report.md). Includes
 //                       the solver residual, the periodic method's error and the lag of K.
@@ -27,22 +28,24 @@
 // The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
 // interval curve): K = 1, the other knobs at their defaults.
 //
-//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|dt[,...]]
+//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|moments|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more]
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
-// 3 seeds, 15 settings) takes about 10 minutes on one free core, mostly the K = 1 reference;
+// 3 seeds, 23 settings) takes about 15 minutes on one free core, mostly K = 1 and 2;
 // --window-ms 2 covers the formation and the start of the plateau (ten times longer).
 #include "cpu_time.hpp"
 #include "paper_variant.hpp"
 
 #include <mrfluid/analysis/snapshot_analysis.hpp>
 #include <mrfluid/magnetic/near_field_correction.hpp>
+#include <mrfluid/magnetic/near_field_update.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -110,7 +113,8 @@ std::vector<Vec3> applied_forces(const Snapshot& s, const paper::MagneticRecord&
   return f;
 }
 
-template <class Sim>
+/// `Update`: the run's last policy is a NearFieldUpdate (index 7), whose added forces are read.
+template <bool Update = false, class Sim>
 Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const Options& o) {
   const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
   // About 25 snapshots per run at a stride coprime with 2 and 5 (so with every K swept), so that
@@ -131,7 +135,15 @@ Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const 
     if (s.step > 0 && s.step % measure_every == 0) {
       const StepContext ctx{s.time_s, k.time_step_s, s.step, &s.domain, &flags};
       const auto ref = reference_forces(s.particles, s.domain, ctx);
-      const auto applied = applied_forces(s, record, k);
+      std::vector<Vec3> applied;
+      if constexpr (Update) {
+        // A NearFieldUpdate: the held forces plus what it added at this step.
+        applied = record.force_N;
+        const auto added = sim.forces().template get<7>().last_correction_N();
+        for (std::size_t i = 0; i < applied.size(); ++i) applied[i] += added[i];
+      } else {
+        applied = applied_forces(s, record, k);
+      }
       for (std::size_t i = 0; i < ref.size(); ++i) {
         r.error_sq += (applied[i] - ref[i]).squaredNorm();
         r.norm_sq += ref[i].squaredNorm();
@@ -152,6 +164,13 @@ Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const 
 template <class Sum>
 Run run_one(Sum sum, const Knobs& k, const Options& o) {
   paper::MagneticRecord record;
+  if (k.near_field_gap_m > 0.0 && k.near_moment_sweeps >= 0) {
+    return run_sim<true>(paper::make_variant(std::move(sum), k, &record,
+                                       magnetic::NearFieldUpdate<magnetic::CuboidMagnets, VA>{
+                                           {.reach_gap_m = k.near_field_gap_m, .moment_sweeps = k.near_moment_sweeps},
+                                           magnetic::paper_magnets(k.polarization_T)}),
+                   record, k, o);
+  }
   if (k.near_field_gap_m > 0.0) {
     return run_sim(paper::make_variant(std::move(sum), k, &record,
                                        magnetic::NearFieldCorrection<VA>{{.reach_gap_m = k.near_field_gap_m}}),
@@ -210,6 +229,17 @@ std::vector<Setting> settings(bool more) {
     s.push_back({"near", "K=" + std::to_string(kk) + " near-field gap " + g(gap_um) + "um", static_cast<double>(kk),
                  with(slab(64)), k});
   }
+  // (K, moment sweeps, reach [m]) of the near-field update
+  const std::vector<std::tuple<std::uint64_t, int, double>> updates{
+      {2, 4, 10e-6}, {5, 4, 10e-6}, {10, 2, 5e-6}, {10, 4, 10e-6}, {20, 4, 10e-6}, {50, 4, 10e-6}, {20, 8, 20e-6}, {10, 8, 40e-6}};
+  for (const auto& [kk, sweeps, gap] : updates) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = gap;
+    k.near_moment_sweeps = sweeps;
+    s.push_back({"moments", "K=" + std::to_string(kk) + " near-field update " + g(gap * 1e6) + "um " + std::to_string(sweeps) + " sweeps",
+                 static_cast<double>(kk), with(slab(64)), k});
+  }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
     k.time_step_s = dt;
@@ -246,7 +276,8 @@ bool selected(const std::string& wanted, const std::string& knob) {
   if (wanted == "all" || knob == "reference") return true;
   const std::string list = "," + wanted + ",";
   if (list.find("," + knob + ",") != std::string::npos) return true;
-  return knob == "default" && (list.find(",interval,") != std::string::npos || list.find(",near,") != std::string::npos);
+  return knob == "default" && (list.find(",interval,") != std::string::npos || list.find(",near,") != std::string::npos ||
+                               list.find(",moments,") != std::string::npos);
 }
 
 }  // namespace

@@ -20,12 +20,20 @@
 //   paper           the full paper scene (mutual dipoles, Schiller-Naumann + added mass +
 //                   rotational drag, K = 10)
 //   paper_k1        the full paper scene solved every step (K = 1)
+//   paper_update    the full paper scene at K = 20 with magnetic::NearFieldUpdate (reach 10 um,
+//                   4 sweeps; benchmarks/paper_variant.hpp), 0.33% force error in
+//                   docs/performance.md against the default's 2.1%
+// Prints "<mode> <CPU us per step> <wall us per step>" (the wall clock counts every thread once).
 #include "../cpu_time.hpp"
+#include "../paper_variant.hpp"
 #include "paper_physics.hpp"
 
 #include <mrfluid/fluid/stokes_drag.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/minimum_image_sum.hpp>
+#include <mrfluid/magnetic/near_field_update.hpp>
+
+#include <chrono>
 
 #include <cstdio>
 #include <cstdlib>
@@ -74,11 +82,16 @@ int write_data(const std::string& file, std::uint64_t seed, const std::string& s
   return out ? 0 : 1;
 }
 
+double g_wall_us_per_step = 0.0;  // of the last time_per_step_us
+
 template <class Sim>
 double time_per_step_us(Sim& sim, std::uint64_t steps) {
   sim.run(steps / 10);  // warm-up: caches, neighbour lists, first contacts
   const double start = perf::cpu_seconds();
+  const auto wall_start = std::chrono::steady_clock::now();
   sim.run(steps);
+  g_wall_us_per_step = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - wall_start).count() /
+                       static_cast<double>(steps);
   return 1e6 * (perf::cpu_seconds() - start) /
          static_cast<double>(steps);
 }
@@ -109,6 +122,17 @@ double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interv
   return time_per_step_us(sim, steps);
 }
 
+double paper_with_update(std::uint64_t steps, std::uint64_t seed) {
+  paper::Knobs k;
+  k.seed = seed;
+  k.magnetic_interval = 20;
+  k.polarization_T = kPolarization_T;
+  auto sim = paper::make_variant(paper::PaperDipoleSum{}, k, nullptr,
+                                 magnetic::NearFieldUpdate<magnetic::CuboidMagnets, magnetic::VolumeAveragedDipole>{
+                                     {.reach_gap_m = 10e-6, .moment_sweeps = 4}, magnetic::paper_magnets(kPolarization_T)});
+  return time_per_step_us(sim, steps);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,11 +157,12 @@ int main(int argc, char** argv) {
     }
     if (mode == "paper") us = paper_scene(steps, seed, 10);
     if (mode == "paper_k1") us = paper_scene(steps, seed, 1);
+    if (mode == "paper_update") us = paper_with_update(steps, seed);
     if (us < 0) {
       std::fprintf(stderr, "peer_scene: unknown mode '%s'\n", mode.c_str());
       return 2;
     }
-    std::printf("%s %.3f\n", mode.c_str(), us);
+    std::printf("%s %.3f %.3f\n", mode.c_str(), us, g_wall_us_per_step);
     return 0;
   }
   std::fprintf(stderr, "usage: peer_scene data <file> [seed] [dipole|sphere]\n       peer_scene time <mode> [steps] [seed]\n");
