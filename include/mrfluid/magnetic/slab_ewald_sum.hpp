@@ -122,6 +122,7 @@ class SlabEwaldSum {
       build(particles, dense_, &pair_gradient_);
       dense_valid_ = true;
     }
+    last_product_valid_ = false;
   }
 
   void apply(const Particles& particles, const Domain& /*domain*/,
@@ -365,6 +366,14 @@ class SlabEwaldSum {
   void dense_apply(std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
     const Index n = static_cast<Index>(order_.size());
     if (n == 0) return;  // nothing to multiply (and no buffers to map)
+    // The same moments as the last product on this G (a solve's final field and the force
+    // pass's energy repeat the last iterate's product): the same field, without the product.
+    if (last_product_valid_ && last_moments_.size() == n &&
+        std::equal(moment_A_m2.begin(), moment_A_m2.end(), last_moments_.begin(),
+                   [](const Vec3& u, const Vec3& v) { return (u.array() == v.array()).all(); })) {
+      std::copy(last_field_.begin(), last_field_.end(), field_A_m.begin());
+      return;
+    }
     const auto size = static_cast<Eigen::Index>(3 * n);
     sorted_moments_.resize(n);
     for (Index o = 0; o < n; ++o) sorted_moments_[o] = moment_A_m2[order_[o]];
@@ -398,6 +407,9 @@ class SlabEwaldSum {
         field_A_m[order_[o]] = sum;
       }
     }
+    last_moments_.assign(moment_A_m2.begin(), moment_A_m2.end());
+    last_field_.assign(field_A_m.begin(), field_A_m.begin() + static_cast<std::ptrdiff_t>(n));
+    last_product_valid_ = true;
   }
 
   /// Columns of G per panel of `dense_apply` (a multiple of 3; 48 x 1086 doubles = 0.4 MB).
@@ -410,6 +422,8 @@ class SlabEwaldSum {
   std::shared_ptr<const Lattice> lattice_;
   Eigen::MatrixXd dense_;
   mutable std::vector<Vec3> scratch_, sorted_moments_;
+  mutable std::vector<Vec3> last_moments_, last_field_;  ///< the last dense product (a cache)
+  mutable bool last_product_valid_ = false;
   mutable parallel::ThreadBuffers<Vec3> force_buffers_, field_buffers_;
   mutable parallel::ThreadFlags thread_flags_;
   mutable std::vector<double> partial_energy_;
