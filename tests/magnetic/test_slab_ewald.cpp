@@ -315,3 +315,39 @@ TEST_CASE("Minimum image and image sums: their definitions, continuity across th
   wrong.prepare(p, cube, ctx);
   CHECK(flags.has_error());
 }
+
+TEST_CASE("Slab Ewald dense product: a repeated product and one after a new prepare") {
+  // The dense sum reuses its last product G m when the same moments come again; a new prepare
+  // (moved particles) must not. Against the assembled matrix and a fresh sum, bit for bit.
+  Particles p = slab_particles(40, 11);
+  std::vector<Vec3> m(p.size());
+  for (Index i = 0; i < p.size(); ++i) m[i] = Vec3(1e-9 * std::sin(1.0 + i), 2e-10 * std::cos(2.0 * i), 3e-9);
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 0.0, 0, &kSlab, &flags};
+  SlabEwaldSum<VolumeAveragedDipole> sum;
+  sum.prepare(p, kSlab, ctx);
+  std::vector<Vec3> first(p.size()), again(p.size()), other(p.size());
+  sum.apply(p, kSlab, m, first);
+  sum.apply(p, kSlab, m, again);
+  for (Index i = 0; i < p.size(); ++i) CHECK(first[i] == again[i]);
+  std::vector<Vec3> m2 = m;
+  m2[3].x() *= 1.5;
+  sum.apply(p, kSlab, m2, other);
+  Eigen::MatrixXd g;
+  sum.assemble(p, kSlab, g);
+  const Eigen::Map<const Eigen::VectorXd> mv(flat_data(m2), static_cast<Eigen::Index>(3 * p.size()));
+  const Eigen::VectorXd expected = g * mv;
+  for (Index i = 0; i < p.size(); ++i) {
+    CHECK((other[i] - expected.segment<3>(static_cast<Eigen::Index>(3 * i))).norm() <= 1e-12 * expected.norm());
+  }
+  // Moved particles, prepared again: the same moments give the new G's product.
+  p.position()[7] += Vec3(3e-6, -2e-6, 1e-6);
+  sum.prepare(p, kSlab, ctx);
+  std::vector<Vec3> moved(p.size()), fresh_field(p.size());
+  sum.apply(p, kSlab, m2, moved);
+  SlabEwaldSum<VolumeAveragedDipole> fresh;
+  fresh.prepare(p, kSlab, ctx);
+  fresh.apply(p, kSlab, m2, fresh_field);
+  for (Index i = 0; i < p.size(); ++i) CHECK(moved[i] == fresh_field[i]);
+  CHECK((moved[7] - other[7]).norm() > 1e-3 * other[7].norm());
+}
