@@ -20,6 +20,7 @@
 #include "dipole_test_support.hpp"
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 using namespace mrfluid;
@@ -202,6 +203,37 @@ TEST_CASE("near-field update: a checkpoint taken after a solve continues bit for
   CHECK(original.near_pairs().size() == restored.near_pairs().size());
   for (std::size_t i = 0; i < f1.size(); ++i) CHECK(f1[i] == f2[i]);
   CHECK(out1.stored_energy_J == out2.stored_energy_J);
+}
+
+TEST_CASE("near-field update: point dipoles in deep overlap, where the sweeps diverge") {
+  // Two point dipoles along the field, recorded 1.2 a apart, then 1.1 a: alpha T_zz = 2 beta
+  // (a / r)^3 = 1.5 > 1, so Jacobi on the pair diverges (the mutual system has no positive
+  // solution there). The update keeps the first sweep, refuses the growing ones and warns once;
+  // everything stays finite.
+  Particles p;
+  add(p, Vec3(0, 0, 0));
+  add(p, Vec3(0, 0, 1.2 * kA));
+  const double alpha_1 = sphere_polarizability_m3(kA, 3000.0);
+  for (Index i = 0; i < 2; ++i) p.magnetic_moment()[i] = alpha_1 * LinearField{}.H(p.position()[i]);
+  NearFieldUpdate<LinearField, PointDipole> update({.reach_gap_m = kA, .moment_sweeps = 8}, LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(2, Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.compute_field(p, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  REQUIRE(flags.size() == 0);
+  p.position()[1].z() = 1.1 * kA;
+  for (int step = 1; step <= 3; ++step) {
+    update.compute_field(p, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+  }
+  REQUIRE(flags.size() == 1);  // once per solve interval
+  CHECK(std::string(flags[0].cause).find("not contracting") != std::string::npos);
+  CHECK(flags[0].value == 2.0);  // the second sweep changed the moments more than the first
+  // The first sweep only: m = m^0 + alpha (T(1.1 a) - T(1.2 a)) m^0, within 1.5x of m^0 (the
+  // change of alpha T_zz is 1.50 - 1.16 = 0.34); not the 1.5^8-fold growth of eight sweeps.
+  for (Index i = 0; i < 2; ++i) {
+    CHECK(std::isfinite(f[i].norm()));
+    CHECK(update.updated_moments_A_m2()[i].norm() < 1.5 * p.magnetic_moment()[i].norm());
+  }
 }
 
 TEST_CASE("near-field update: parameters are checked") {

@@ -29,7 +29,9 @@
 /// applied gradient there (G^0_i at the solve),
 ///
 /// (a sweep cuts the near block's error by about alpha T ~ 1/4 to 1/2; 0 sweeps keeps m^0, the
-/// NearFieldCorrection) and it adds, for each near pair, the change of its force, and for each
+/// NearFieldCorrection; a sweep that would change the moments more than the one before, which
+/// happens where alpha T exceeds 1 as for point dipoles in deep overlap, is not taken and a
+/// warning, once per solve interval, names the sweep) and it adds, for each near pair, the change of its force, and for each
 /// particle the applied field's force on the moment's change,
 ///
 ///     dF_i = F_ij(m_i, m_j, r_ij) - F_ij(m^0_i, m^0_j, r^0_ij),   dF_j = -dF_i,
@@ -69,6 +71,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -124,6 +127,7 @@ class NearFieldUpdate {
     const Index n = particles.size();
     correction_.assign(n, Vec3::Zero());
     if (ctx.slow_refresh) {
+      warned_since_solve_ = false;
       record(particles, domain);
       updated_ = held_;
       return;
@@ -150,6 +154,7 @@ class NearFieldUpdate {
       moved_field_[i] = rest_field_[i] + applied_gradient_[i] * domain.minimum_image(x[i] - base_position_[i]);
     }
     updated_ = held_;
+    double last_change = std::numeric_limits<double>::infinity();
     for (int sweep = 0; sweep < parameters_.moment_sweeps; ++sweep) {
       field_ = moved_field_;
       for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -157,7 +162,24 @@ class NearFieldUpdate {
         field_[p.i] += now_[k].coupling.field(now_[k].unit, updated_[p.j]);
         field_[p.j] += now_[k].coupling.field(now_[k].unit, updated_[p.i]);
       }
-      for (Index i = 0; i < n; ++i) updated_[i] = polarizability_[i] * field_[i];
+      double change = 0.0;
+      for (Index i = 0; i < n; ++i) {
+        const Vec3 next = polarizability_[i] * field_[i];
+        change += (next - updated_[i]).squaredNorm();
+        field_[i] = next;  // the next iterate, kept until the sweep is accepted
+      }
+      // Jacobi on the near block diverges where alpha T has an eigenvalue beyond +-1 (point
+      // dipoles in deep overlap): a sweep that changes the moments more than the one before is
+      // not taken, and the last contracting iterate stays.
+      if (!(change <= last_change)) {
+        if (!warned_since_solve_) ctx.flag("near-field update: moment sweeps not contracting (near block beyond the Jacobi "
+                 "radius); kept the last contracting sweep; sweep",
+                 -1, -1, static_cast<double>(sweep + 1));
+        warned_since_solve_ = true;
+        break;
+      }
+      last_change = change;
+      std::swap(updated_, field_);
     }
     double energy_J = 0.0;
     for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -277,6 +299,7 @@ class NearFieldUpdate {
   std::vector<PairNow> now_;
   std::vector<double> polarizability_;
   std::vector<ParticleId> ids_;
+  bool warned_since_solve_ = false;  ///< a non-contracting sweep was reported since the solve
 };
 
 }  // namespace mrfluid::magnetic
