@@ -39,6 +39,8 @@ inline std::vector<std::pair<std::string, double>> physics_key(Scene scene, cons
           {"--time-step", c.time_step_s},
           {"--contact-stiffness", c.contact_stiffness_N_m},
           {"--magnetic-interval", static_cast<double>(c.magnetic_interval)},
+          {"--near-field-reach", c.near_field_reach_m},
+          {"--near-field-sweeps", static_cast<double>(c.near_field_sweeps)},
           {"--overlap-warning", c.max_overlap_warning},
           {"--stop-on-runaway", c.stop_on_runaway ? 1.0 : 0.0},
           {"--wall-speed", scene == Scene::shear_flow ? c.wall_speed_m_s : 0.0},

@@ -8,9 +8,10 @@
 // added mass (Eqs. 6-8; the history term left out, as in the paper) and Stokes rotational drag,
 // mutual induced dipoles in the field of the two cuboid magnets (Eqs. 9-11) with the overlap-
 // regularised interaction and the scene's long-range treatment (PaperDipoleSum), solved every
-// Config::magnetic_interval steps with the forces held in between, and the runaway-overlap
-// detector, which names the pair and the stiffness that would hold it when Table 1's soft spring
-// gives way.
+// Config::magnetic_interval steps; in between, the moments and forces of near pairs follow the
+// motion every step on the held rest of the field (magnetic::NearFieldUpdate, docs/
+// performance.md), and the runaway-overlap detector names the pair and the stiffness that would
+// hold it when Table 1's soft spring gives way.
 #include <mrfluid/analysis/clusters.hpp>
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/contact/plane_walls.hpp>
@@ -23,6 +24,7 @@
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/slab_ewald_sum.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
+#include <mrfluid/magnetic/near_field_update.hpp>
 #include <mrfluid/magnetic/runaway_overlap.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
@@ -54,7 +56,15 @@ struct Config {
   std::uint64_t seed = 1;
   double snapshot_interval_s = 1e-4;
   int threads = 1;
-  std::uint64_t magnetic_interval = 10;  ///< steps between mutual-dipole solves (forces held between)
+  /// Multiple time stepping of the magnetics (docs/performance.md, "Speed against error"): a
+  /// mutual-dipole solve every `magnetic_interval` steps; in between, the moments and forces of
+  /// pairs with surface gaps below `near_field_reach_m` are updated every step with
+  /// `near_field_sweeps` Jacobi sweeps, the rest held. K = 20 with a 10 um reach and 4 sweeps has
+  /// 0.33% RMS magnetic force error (K = 10 with held forces: 2.1%) at 0.4-0.7 times its cost.
+  /// near_field_reach_m = near_field_sweeps = 0 holds the forces between solves.
+  std::uint64_t magnetic_interval = 20;  ///< steps between mutual-dipole solves
+  double near_field_reach_m = 10e-6;     ///< surface gap of the pairs updated between solves [m]
+  int near_field_sweeps = 4;             ///< Jacobi sweeps of their moments per step, [0, 16]
   double contact_stiffness_N_m = 3.0;  ///< k_n = k_s (Table 1: 3.0)
   double time_step_s = 1e-7;           ///< Table 1
   double max_overlap_warning = 0.1;    ///< runaway detector threshold, overlap / diameter
@@ -88,10 +98,14 @@ inline Vec3 upper_wall_velocity_of(Scene scene, const Config& c) {
 }
 
 using Magnetics = magnetic::MutualDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetization, PaperDipoleSum>;
+/// Between solves (the kernel of PaperDipoleSum's own image).
+using NearField = magnetic::NearFieldUpdate<magnetic::CuboidMagnets, magnetic::VolumeAveragedDipole>;
+/// The force set; the indices (get<5>: the magnetics, get<6>: the detector, get<7>: the update)
+/// are used by paper_scene.hpp and the benchmarks.
 template <class Flow>
 using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::SchillerNaumannDrag<Flow>,
                        fluid::AddedMass<Flow>, fluid::RotationalDrag<Flow>, Slow<Magnetics>,
-                       magnetic::RunawayOverlapDetector<>>;
+                       magnetic::RunawayOverlapDetector<>, NearField>;
 template <class Flow>
 using PaperSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, Physics<Flow>>;
 
@@ -118,7 +132,9 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                                                             .stop_on_runaway = c.stop_on_runaway,
                                                             .check_every_steps = 10,
                                                             .contact_damping_N_s_m = Config::damping_N_s_m,
-                                                            .contact_stiffness_N_m = c.contact_stiffness_N_m}}};
+                                                            .contact_stiffness_N_m = c.contact_stiffness_N_m}},
+                        NearField{{.reach_gap_m = c.near_field_reach_m, .moment_sweeps = c.near_field_sweeps},
+                                  magnetic::paper_magnets(c.polarization_T)}};
 
   Particles particles = paper_particles(box, c.seed);
   SimulationOptions options{.time_step_s = c.time_step_s,

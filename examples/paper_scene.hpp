@@ -147,6 +147,13 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
   app.add_option("--magnetic-interval", c.magnetic_interval,
                  "steps between magnetic solves, forces held in between (1: every step)")
       ->check(integer_in(1, 1e6))->capture_default_str();
+  app.add_option("--near-field-reach", c.near_field_reach_m,
+                 "between solves, update the moments and forces of pairs with surface gaps below this [m] "
+                 "(0: none)")
+      ->check(number_in(0.0, Config::cell_m))->capture_default_str();
+  app.add_option("--near-field-sweeps", c.near_field_sweeps,
+                 "Jacobi sweeps of those moments per step (0 with --near-field-reach 0: forces held between solves)")
+      ->check(integer_in(0, 16))->capture_default_str();
   app.add_option("--contact-stiffness", c.contact_stiffness_N_m, "k_n = k_s [N/m] (Table 1: 3.0)")
       ->check(positive)->capture_default_str();
   app.add_option("--time-step", c.time_step_s, "dt [s] (Table 1: 1e-7)")
@@ -288,7 +295,8 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
   manifest.seed(c.seed)
       .set("scene", name(scene)).set("polarization_T", c.polarization_T).set("duration_s", c.duration_s)
       .set("time_step_s", c.time_step_s).set("steps", steps).set("snapshot_interval_s", c.snapshot_interval_s)
-      .set("threads", c.threads).set("magnetic_interval_steps", c.magnetic_interval).set("particles", Config::particles).set("radius_m", Config::radius_m)
+      .set("threads", c.threads).set("magnetic_interval_steps", c.magnetic_interval)
+      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("particles", Config::particles).set("radius_m", Config::radius_m)
       .set("particle_density_kg_m3", Config::particle_density_kg_m3)
       .set("relative_permeability", Config::relative_permeability)
       .set("fluid_density_kg_m3", Config::fluid_density_kg_m3).set("viscosity_Pa_s", Config::viscosity_Pa_s)
@@ -315,7 +323,8 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
     const auto a = analysis::analyse_snapshot(s);
     const auto walls = contact::PlaneWalls::force_on_walls_N(sim.template particle_states<1>());
     const auto m = s.particles.magnetic_moment();
-    const StressXz stress = stress_xz(sim, s, flow, Config::viscosity_Pa_s, shear_rate);
+    const StressXz stress = stress_xz(sim, s, flow, Config::viscosity_Pa_s, shear_rate,
+                                      sim.forces().template get<7>().last_correction_N());
     double mean_moment = 0.0;
     for (const Vec3& mi : m) mean_moment += mi.norm() / static_cast<double>(m.size());
     const auto row = io::PaperTimeseriesRow::from(a, s.time_s, analysis::wall_shear_stress_Pa(walls[1].x(), area),

@@ -4,9 +4,10 @@
 //   sigma_xz = contact + magnetic + drag + kinetic + mu gamma_dot
 //
 // contact   pair virial of the particle-particle contact forces (the snapshot's pair records);
-// magnetic  body form -(1/V) sum_i F_i,x (z_i - z_mid) of the held magnetic forces of each
-//           particle (the solver's own law: regularised kernel, every lateral periodic image and
-//           the magnets' field gradient). Lateral images share the pair's z separation, so for
+// magnetic  body form -(1/V) sum_i F_i,x (z_i - z_mid) of the magnetic forces of each particle
+//           as applied: the held ones of the last solve (the solver's own law: regularised
+//           kernel, every lateral periodic image and the magnets' field gradient) plus the
+//           near-field update's correction. Lateral images share the pair's z separation, so for
 //           the z columns this equals the image-by-image pair virial exactly (test_stress.cpp);
 // drag      body form of the fluid force gamma (u - v) on each particle;
 // kinetic   -(1/V) sum m v'_x v'_z relative to the Couette profile;
@@ -20,6 +21,7 @@
 #include <mrfluid/core/types.hpp>
 #include <mrfluid/integrate/observer.hpp>
 
+#include <span>
 #include <vector>
 
 namespace paper {
@@ -36,10 +38,12 @@ struct StressXz {
 };
 
 /// sigma_xz of snapshot `s` of `sim` [Pa]; `flow` gives u(x, t) [m/s], viscosity [Pa s] and
-/// shear rate [1/s] the fluid's own part.
+/// shear rate [1/s] the fluid's own part; `magnetic_correction_N`, if not empty, what a fast
+/// policy added to the held magnetic forces at the last step (magnetic::NearFieldUpdate) [N].
 template <class Sim, class Flow>
 [[nodiscard]] StressXz stress_xz(const Sim& sim, const mrfluid::Snapshot& s, const Flow& flow,
-                                 double viscosity_Pa_s, double shear_rate_1_s) {
+                                 double viscosity_Pa_s, double shear_rate_1_s,
+                                 std::span<const mrfluid::Vec3> magnetic_correction_N = {}) {
   namespace an = mrfluid::analysis;
   using mrfluid::Index;
   using mrfluid::Vec3;
@@ -53,7 +57,10 @@ template <class Sim, class Flow>
   }
   StressXz out;
   out.contact_Pa = an::pair_virial_stress_Pa(s.particles, s.domain, s.pairs, volume)(0, 2);
-  const auto magnetic = sim.slow_field_force_N();
+  std::vector<Vec3> magnetic(sim.slow_field_force_N().begin(), sim.slow_field_force_N().end());
+  if (magnetic_correction_N.size() == magnetic.size()) {
+    for (Index i = 0; i < magnetic.size(); ++i) magnetic[i] += magnetic_correction_N[i];
+  }
   if (magnetic.size() == s.particles.size()) {
     out.magnetic_Pa = an::body_force_virial_stress_Pa(s.particles, magnetic, mid_plane, volume)(0, 2);
   }

@@ -236,9 +236,29 @@ TEST_CASE("near-field update: point dipoles in deep overlap, where the sweeps di
   }
 }
 
+TEST_CASE("near-field update: reach 0 has no pairs; with 0 sweeps the held forces stay exactly") {
+  // The moved chain of the cases above: every pair within 0.7 a at the solve, none kept.
+  const Applied off = applied({.reach_gap_m = 0.0, .moment_sweeps = 0});
+  for (const Vec3& df : off.correction) CHECK(df.norm() == 0.0);
+  // With sweeps, each sphere follows the applied field alone: m = m0 + alpha G dx, and the force
+  // added is mu0 (G m - G m0) (G uniform here).
+  const Applied single = applied({.reach_gap_m = 0.0, .moment_sweeps = 2});
+  const Particles before = configuration(false), after = configuration(true);
+  const Mat3 G = LinearField{}.grad_H(Vec3::Zero());
+  for (Index i = 0; i < after.size(); ++i) {
+    const double alpha = sphere_polarizability_m3(kA, 3000.0);
+    const Vec3 m = single.held_moment[i] + alpha * (G * (after.position()[i] - before.position()[i]));
+    CHECK((single.moment[i] - m).norm() <= 1e-12 * m.norm());
+    const Vec3 df = kMu0 * (G * (m - single.held_moment[i]));
+    CHECK((single.correction[i] - df).norm() <= 1e-12 * df.norm());
+  }
+}
+
 TEST_CASE("near-field update: parameters are checked") {
-  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 0.0}, LinearField{}),
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = -1e-6}, LinearField{}),
                        doctest::Contains("NearFieldUpdateParameters::reach_gap_m"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = std::nan("")}, LinearField{}),
+                       doctest::Contains(">= 0"), InvalidArgument);
   CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_sweeps = 17}, LinearField{}),
                        doctest::Contains("[0, 16]"), InvalidArgument);
 }

@@ -26,6 +26,8 @@ using PaperHistory = fluid::BassetHistory<fluid::StillFluid>;
 using PaperPhysicsWithHistory =
     decltype(with_policy(std::declval<const paper::Physics<fluid::StillFluid>&>(), std::declval<PaperHistory>()));
 using PaperSimulationWithHistory = Simulation<VelocityVerlet, neighbour::VerletList<>, PaperPhysicsWithHistory>;
+/// The history policy's index: the last one, after the paper's.
+inline constexpr std::size_t kHistoryIndex = PaperPhysicsWithHistory::size - 1;
 
 /// The still-fluid paper scene from `c` (particles placed from its seed), with BassetHistory and
 /// a Verlet skin of `skin_m` (small skins rebuild the list every few tens of steps).
@@ -69,8 +71,8 @@ bool same_history(const Sim& a, const Sim& b) {
       return false;
     }
   }
-  const auto& ha = a.template particle_states<7>();
-  const auto& hb = b.template particle_states<7>();
+  const auto& ha = a.template particle_states<kHistoryIndex>();
+  const auto& hb = b.template particle_states<kHistoryIndex>();
   if (ha.size() != hb.size()) return false;
   for (std::size_t i = 0; i < ha.size(); ++i) {
     if (!bitwise_equal<Vec3>(ha[i].tail_mode_m_s15, hb[i].tail_mode_m_s15) ||

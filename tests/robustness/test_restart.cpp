@@ -32,7 +32,7 @@ bool same(std::span<const T> a, std::span<const T> b) {
 }  // namespace
 
 TEST_CASE("a paper run with history force resumed mid-skin and mid-cycle is bit-identical") {
-  const paper::Config c;  // Table 1 at 0.3 T; magnetic forces refreshed every 10 steps
+  const paper::Config c;  // Table 1 at 0.3 T; magnetic solves every 20 steps, the near-field update between
   io_test::TempDir dir;
   const auto file = dir / "run.mrfl";
 
@@ -57,7 +57,7 @@ TEST_CASE("a paper run with history force resumed mid-skin and mid-cycle is bit-
     tangential += h.tangential_displacement_m.norm();
   }
   double history = 0.0;
-  for (const auto& s : reference.particle_states<7>()) history += s.tail_mode_m_s15[0].norm();
+  for (const auto& s : reference.particle_states<test::kHistoryIndex>()) history += s.tail_mode_m_s15[0].norm();
   MESSAGE("checkpoint at step " << checkpoint_step << ": " << touching << " pairs in contact, sum |u_s| = "
                                 << tangential << " m, list built " << rebuilds_at_checkpoint << " times, last at update "
                                 << list.last_rebuild_update() << " of " << list.update_count());
@@ -67,8 +67,10 @@ TEST_CASE("a paper run with history force resumed mid-skin and mid-cycle is bit-
 
   paper::save_run(file, reference, paper::Scene::chain_formation, c,
                   {.frames = 3, .frame_times_s = {0, 1e-5, 2e-5}, .worst_overlap = 0, .warnings = 0});
-  // Continue past the next rebuild of the list (which the saved reference positions decide).
-  while (list.rebuild_count() == rebuilds_at_checkpoint) {
+  // Continue past the next rebuild of the list (which the saved reference positions decide) and
+  // the next magnetic solve (which starts from the saved warm start).
+  const std::uint64_t next_solve = (checkpoint_step / c.magnetic_interval + 1) * c.magnetic_interval;
+  while (list.rebuild_count() == rebuilds_at_checkpoint || reference.step_count() <= next_solve) {
     reference.step();
     REQUIRE(reference.step_count() < checkpoint_step + 1000);
   }

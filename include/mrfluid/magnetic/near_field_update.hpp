@@ -51,7 +51,9 @@
 /// benchmarks/report_speed_error.cpp measures the force error against a converged solve
 /// (docs/performance.md).
 ///
-/// Parameters: reach_gap_m > 0 [m]; moment_sweeps in [0, 16] (default 2). Cost per step: one
+/// Parameters: reach_gap_m >= 0 [m] (0: no near pairs; the moments then follow only the applied
+/// field's gradient, and with 0 sweeps the held forces stay as they are, corrected only for
+/// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2). Cost per step: one
 /// kernel evaluation per near pair (its force at the solve is kept) and two fields per near pair
 /// and sweep; O(N) besides; one thread. At each solve: a cell-list search.
 
@@ -81,11 +83,11 @@
 namespace mrfluid::magnetic {
 
 struct NearFieldUpdateParameters {
-  double reach_gap_m = 0.0;  ///< surface gap [m] within which a pair is updated, > 0
+  double reach_gap_m = 0.0;  ///< surface gap [m] within which a pair is updated, >= 0 (0: none)
   int moment_sweeps = 2;     ///< Jacobi sweeps of the near block per step, [0, 16]
 
   void validate() const {
-    require_positive("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
+    require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
     if (moment_sweeps < 0 || moment_sweeps > 16) {
       throw InvalidArgument("NearFieldUpdateParameters::moment_sweeps", std::to_string(moment_sweeps),
                             "an integer in [0, 16]");
@@ -249,8 +251,9 @@ class NearFieldUpdate {
       rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
     }
     pairs_.clear();
-    if (n >= 2) search_.update(particles, domain, parameters_.reach_gap_m);
-    for (const neighbour::Pair& pair : n >= 2 ? search_.pairs() : std::span<const neighbour::Pair>{}) {
+    const bool search = n >= 2 && parameters_.reach_gap_m > 0.0;
+    if (search) search_.update(particles, domain, parameters_.reach_gap_m);
+    for (const neighbour::Pair& pair : search ? search_.pairs() : std::span<const neighbour::Pair>{}) {
       const Vec3 d = domain.minimum_image(x[pair.j] - x[pair.i]);
       const double r = d.norm();
       if (!(r > 0.0)) continue;
