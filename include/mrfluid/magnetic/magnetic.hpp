@@ -4,6 +4,7 @@
 /// arithmetic, long-range treatments, and the two dipole models. docs/magnetics.md explains them.
 
 #include "mrfluid/magnetic/cuboid_magnet.hpp"
+#include "mrfluid/magnetic/dense_interaction_matrix.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/dipole_sum.hpp"
 #include "mrfluid/magnetic/field_source.hpp"

@@ -19,7 +19,8 @@
 /// (72 N^2 bytes) together with grad R of every pair (40 N^2 bytes), `apply` is a dense symmetric
 /// product and the force pass contracts the stored gradients; above, every call recomputes every
 /// pair. Particles are taken in order of height (table locality), and G is stored in that order
-/// (its columns are written contiguously). N = 362: 8.6 ms per whole field evaluation against
+/// (its columns are written contiguously; dense_interaction_matrix.hpp holds it and does the
+/// product). N = 362: 8.6 ms per whole field evaluation against
 /// 6.2 ms for IsolatedSum (before the float table and threads; docs/parallel.md).
 /// Threads (core/parallel.hpp): `prepare` splits the columns of G, `apply` panels of columns and
 /// the force pass rows of pairs over the threads, with per-thread buffers added in thread order
@@ -39,6 +40,7 @@
 #include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/types.hpp"
+#include "mrfluid/magnetic/dense_interaction_matrix.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/dipole_sum.hpp"
 #include "mrfluid/magnetic/slab_ewald.hpp"
@@ -50,6 +52,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -119,10 +122,9 @@ class SlabEwaldSum {
     const auto z = particles.position();
     std::sort(order_.begin(), order_.end(), [&](Index u, Index v) { return z[u].z() < z[v].z(); });
     if (n <= parameters_.dense_max_particles) {
-      build(particles, dense_, &pair_gradient_);
+      build(particles, dense_.write(order_), &pair_gradient_);
       dense_valid_ = true;
     }
-    last_product_valid_ = false;
   }
 
   void apply(const Particles& particles, const Domain& /*domain*/,
@@ -133,7 +135,7 @@ class SlabEwaldSum {
       return;
     }
     if (dense_valid_) {
-      dense_apply(moment_A_m2, field_A_m);
+      dense_.multiply(moment_A_m2, field_A_m, parallel_min_particles);
       return;
     }
     const auto x = particles.position();
@@ -157,7 +159,7 @@ class SlabEwaldSum {
       g.setZero(size, size);
       return;
     }
-    const Eigen::MatrixXd* sorted = &dense_;
+    const Eigen::MatrixXd* sorted = &dense_.stored();
     Eigen::MatrixXd built;
     if (!dense_valid_) {
       build(particles, built);
@@ -243,7 +245,7 @@ class SlabEwaldSum {
     for (const double e : partial_energy_) energy_J += e;
     if (dense_valid_) {
       const auto size = static_cast<Eigen::Index>(3 * n);
-      dense_apply(moment_A_m2, scratch_);
+      dense_.multiply(moment_A_m2, scratch_, parallel_min_particles);
       Eigen::Map<const Eigen::VectorXd> m(flat_data(moment_A_m2), size);
       Eigen::Map<const Eigen::VectorXd> h(flat_data(scratch_), size);
       energy_J = -0.5 * constants::mu0 * m.dot(h);
@@ -288,8 +290,9 @@ class SlabEwaldSum {
 
   void ensure_lattice(const Domain& domain) {
     const Vec3 l = domain.length();
-    if (lattice_ && lattice_->ewald.period_x_m() == l.x() &&
-        lattice_->ewald.period_y_m() == l.y() && lattice_->height_m >= l.z()) {
+    // The same periods exactly (a lattice is reused only for the cell it was built for).
+    if (lattice_ && std::equal_to<>{}(lattice_->ewald.period_x_m(), l.x()) &&
+        std::equal_to<>{}(lattice_->ewald.period_y_m(), l.y()) && lattice_->height_m >= l.z()) {
       return;
     }
     auto lattice = std::make_shared<Lattice>(
@@ -358,73 +361,15 @@ class SlabEwaldSum {
     }
   }
 
-  /// field = G m from the dense G (order of height, lower triangle), in panels of
-  /// `panel_columns` columns dealt to the threads in turn: a panel's diagonal square as a
-  /// selfadjoint product, the rectangle P below it as P m (rows below) and P^T m (its own rows,
-  /// while P is still in cache), into the thread's own buffer; the buffers are added in thread
-  /// order.
-  void dense_apply(std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
-    const Index n = static_cast<Index>(order_.size());
-    if (n == 0) return;  // nothing to multiply (and no buffers to map)
-    // The same moments as the last product on this G (a solve's final field and the force
-    // pass's energy repeat the last iterate's product): the same field, without the product.
-    if (last_product_valid_ && last_moments_.size() == n &&
-        std::equal(moment_A_m2.begin(), moment_A_m2.end(), last_moments_.begin(),
-                   [](const Vec3& u, const Vec3& v) { return (u.array() == v.array()).all(); })) {
-      std::copy(last_field_.begin(), last_field_.end(), field_A_m.begin());
-      return;
-    }
-    const auto size = static_cast<Eigen::Index>(3 * n);
-    sorted_moments_.resize(n);
-    for (Index o = 0; o < n; ++o) sorted_moments_[o] = moment_A_m2[order_[o]];
-    const int threads = parallel::threads_for(n, parallel_min_particles);
-    field_buffers_.reset(threads, n, Vec3::Zero());
-    Eigen::Map<const Eigen::VectorXd> m(flat_data(sorted_moments_), size);
-    const Eigen::Index panels = (size + panel_columns - 1) / panel_columns;
-    MRFLUID_OMP(parallel num_threads(threads))
-    {
-      const int thread = parallel::thread_id();
-      const int thread_total = parallel::thread_count();
-      Eigen::Map<Eigen::VectorXd> h(field_buffers_.of(thread)->data(), size);
-      for (Eigen::Index k = thread; k < panels; k += thread_total) {
-        const Eigen::Index c = k * panel_columns;
-        const Eigen::Index width = std::min(panel_columns, size - c);
-        const Eigen::Index below = size - c - width;
-        h.segment(c, width).noalias() +=
-            dense_.block(c, c, width, width).template selfadjointView<Eigen::Lower>() *
-            m.segment(c, width);
-        if (below > 0) {
-          const auto lower = dense_.block(c + width, c, below, width);
-          h.segment(c + width, below).noalias() += lower * m.segment(c, width);
-          h.segment(c, width).noalias() += lower.transpose() * m.segment(c + width, below);
-        }
-      }
-      MRFLUID_OMP(barrier)
-      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
-      for (std::size_t o = rows.begin; o < rows.end; ++o) {
-        Vec3 sum = field_buffers_.of(0)[o];
-        for (int t = 1; t < field_buffers_.threads(); ++t) sum += field_buffers_.of(t)[o];
-        field_A_m[order_[o]] = sum;
-      }
-    }
-    last_moments_.assign(moment_A_m2.begin(), moment_A_m2.end());
-    last_field_.assign(field_A_m.begin(), field_A_m.begin() + static_cast<std::ptrdiff_t>(n));
-    last_product_valid_ = true;
-  }
-
-  /// Columns of G per panel of `dense_apply` (a multiple of 3; 48 x 1086 doubles = 0.4 MB).
-  static constexpr Eigen::Index panel_columns = 48;
   /// Below this many particles the loops run on one thread.
   static constexpr std::size_t parallel_min_particles = 64;
 
   Parameters parameters_;
   [[no_unique_address]] Kernel kernel_{};
   std::shared_ptr<const Lattice> lattice_;
-  Eigen::MatrixXd dense_;
-  mutable std::vector<Vec3> scratch_, sorted_moments_;
-  mutable std::vector<Vec3> last_moments_, last_field_;  ///< the last dense product (a cache)
-  mutable bool last_product_valid_ = false;
-  mutable parallel::ThreadBuffers<Vec3> force_buffers_, field_buffers_;
+  DenseInteractionMatrix dense_;  ///< G in the order of height (dense mode)
+  mutable std::vector<Vec3> scratch_;
+  mutable parallel::ThreadBuffers<Vec3> force_buffers_;
   mutable parallel::ThreadFlags thread_flags_;
   mutable std::vector<double> partial_energy_;
   std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
