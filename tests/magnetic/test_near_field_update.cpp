@@ -254,6 +254,26 @@ TEST_CASE("near-field update: reach 0 has no pairs; with 0 sweeps the held force
   }
 }
 
+TEST_CASE("near-field update: at zero field it finds no pairs and adds nothing") {
+  // A scene without an applied field (the shear scene's 0 T control): zero moments and zero
+  // gradients at the solve, so every update is zero and the pair search is skipped.
+  struct ZeroField {
+    Vec3 H(const Vec3& /*x*/) const { return Vec3::Zero(); }
+    Mat3 grad_H(const Vec3& /*x*/) const { return Mat3::Zero(); }
+  };
+  Particles before = configuration(false), after = configuration(true);
+  NearFieldUpdate<ZeroField, VA> update({.reach_gap_m = kA, .moment_sweeps = 4}, ZeroField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  CHECK(update.near_pairs().empty());
+  update.compute_field(after, kOpen, StepContext{1e-7, 1e-7, 1, &kOpen, &flags, false}, out);
+  for (const Vec3& df : update.last_correction_N()) CHECK(df.norm() == 0.0);
+  for (const Vec3& fi : f) CHECK(fi.norm() == 0.0);
+  CHECK(flags.size() == 0);
+}
+
 TEST_CASE("near-field update: parameters are checked") {
   CHECK_THROWS_WITH_AS(Update({.reach_gap_m = -1e-6}, LinearField{}),
                        doctest::Contains("NearFieldUpdateParameters::reach_gap_m"), InvalidArgument);

@@ -134,6 +134,9 @@ class NearFieldUpdate {
       updated_ = held_;
       return;
     }
+    // No moments and no applied gradient at the solve (e.g. a scene at zero field): every
+    // update is zero until the next solve.
+    if (idle_) return;
     // Particles added, removed or reordered since the solve: nothing to update until the next.
     if (!std::equal(ids_.begin(), ids_.end(), particles.id().begin(), particles.id().end())) {
       updated_.assign(particles.magnetic_moment().begin(), particles.magnetic_moment().end());
@@ -228,6 +231,7 @@ class NearFieldUpdate {
     in.read(applied_gradient_);
     in.read(solve_gradient_);
     in.read(ids_);
+    idle_ = nothing_to_update();
   }
 
  private:
@@ -251,7 +255,8 @@ class NearFieldUpdate {
       rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
     }
     pairs_.clear();
-    const bool search = n >= 2 && parameters_.reach_gap_m > 0.0;
+    idle_ = nothing_to_update();
+    const bool search = n >= 2 && parameters_.reach_gap_m > 0.0 && !idle_;
     if (search) search_.update(particles, domain, parameters_.reach_gap_m);
     for (const neighbour::Pair& pair : search ? search_.pairs() : std::span<const neighbour::Pair>{}) {
       const Vec3 d = domain.minimum_image(x[pair.j] - x[pair.i]);
@@ -264,6 +269,12 @@ class NearFieldUpdate {
       rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
       rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
     }
+  }
+
+  /// Zero moments and zero applied gradients at the solve.
+  [[nodiscard]] bool nothing_to_update() const noexcept {
+    return std::all_of(held_.begin(), held_.end(), [](const Vec3& m) { return m.isZero(0.0); }) &&
+           std::all_of(solve_gradient_.begin(), solve_gradient_.end(), [](const Mat3& g) { return g.isZero(0.0); });
   }
 
   /// A particle that crossed a periodic face since its base position (the wrapped position
@@ -301,6 +312,7 @@ class NearFieldUpdate {
   std::vector<Mat3> solve_gradient_;    ///< grad H_ext at the solve's position [A/m^2]
   std::vector<PairNow> now_;
   std::vector<double> polarizability_;
+  bool idle_ = false;  ///< zero moments and gradients at the last solve: nothing to update
   std::vector<ParticleId> ids_;
   bool warned_since_solve_ = false;  ///< a non-contracting sweep was reported since the solve
 };
