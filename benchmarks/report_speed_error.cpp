@@ -28,8 +28,10 @@
 // The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
 // interval curve): K = 1, the other knobs at their defaults.
 //
-//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|moments|dt[,...]]
+//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more]
+// (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
+// 32-cell tables; its 64-cell point is the moments row of the same K.)
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
 // 3 seeds, 23 settings) takes about 15 minutes on one free core, mostly K = 1 and 2;
 // --window-ms 2 covers the formation and the start of the plateau (ten times longer).
@@ -239,6 +241,15 @@ std::vector<Setting> settings(bool more) {
     k.near_moment_sweeps = sweeps;
     s.push_back({"moments", "K=" + std::to_string(kk) + " near-field update " + g(gap * 1e6) + "um " + std::to_string(sweeps) + " sweeps",
                  static_cast<double>(kk), with(slab(64)), k});
+  }
+  // The paper scenes' default (K = 20, update 10 um, 4 sweeps) with smaller slab tables.
+  for (const Index cells : {16, 32}) {
+    Knobs k = d;
+    k.magnetic_interval = 20;
+    k.near_field_gap_m = 10e-6;
+    k.near_moment_sweeps = 4;
+    s.push_back({"table_update", "K=20 near-field update 10um 4 sweeps, slab table=" + std::to_string(cells),
+                 static_cast<double>(cells), with(slab(cells)), k});
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;

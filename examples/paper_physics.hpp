@@ -42,11 +42,20 @@ enum class Scene { chain_formation, shear_flow };
 /// The long-range treatment: the cell is periodic in x and y (§3.1), so the dipoles of every
 /// lateral image count, including the slab's own demagnetization, which roughly halves the
 /// magnetic forces against an isolated cell (docs/magnetics.md); summed by a 2D Ewald sum with a
-/// tabulated smooth part, with the overlap-regularised kernel for the pair's own image.
+/// tabulated smooth part, with the overlap-regularised kernel for the pair's own image. The
+/// table has 32 cells per period (the library's default is 64): 7e-5 RMS force error against
+/// the direct sum (docs/long_range_report.md), 45x below what the multiple time stepping leaves
+/// (3.3e-3, the same with 16, 32 or 64 cells), and the 8x smaller table makes a step ~18%
+/// cheaper (docs/performance.md, "Defaults and why").
 using PaperDipoleSum = magnetic::SlabEwaldSum<magnetic::VolumeAveragedDipole>;
-inline PaperDipoleSum paper_dipole_sum(const Domain& /*cell*/) { return PaperDipoleSum{}; }
+inline constexpr Index paper_table_cells = 32;
+inline PaperDipoleSum paper_dipole_sum(const Domain& /*cell*/) {
+  magnetic::SlabEwaldParameters p;
+  p.table_cells_per_period = paper_table_cells;
+  return PaperDipoleSum{p};
+}
 inline constexpr const char* paper_dipole_sum_name =
-    "slab Ewald (periodic x, y), volume-averaged dipoles, tabulated (64 cells per period)";
+    "slab Ewald (periodic x, y), volume-averaged dipoles, tabulated (32 cells per period)";
 
 /// Table 1 and §3.1; every value can be changed from the command line or a scene file.
 struct Config {

@@ -17,12 +17,16 @@
 //                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
 //   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
 //                   every step: LAMMPS ewald/dipole or pppm/dipole with kspace_modify slab
-//   paper           the full paper scene (mutual dipoles, Schiller-Naumann + added mass +
-//                   rotational drag, K = 10)
+//   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
+//                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
+//                   K = 20 steps with magnetic::NearFieldUpdate in between: reach 10 um, 4
+//                   sweeps; 0.33% RMS force error in docs/performance.md)
+//   paper_held      the previous default: K = 10, forces held between solves (2.1%)
 //   paper_k1        the full paper scene solved every step (K = 1)
-//   paper_update    the full paper scene at K = 20 with magnetic::NearFieldUpdate (reach 10 um,
-//                   4 sweeps; benchmarks/paper_variant.hpp), 0.33% force error in
-//                   docs/performance.md against the default's 2.1%
+//   paper_update    K = 20 with the update, built as benchmarks/paper_variant.hpp does (the
+//                   speed-error harness's scene; the same physics as `paper`)
+//   paper_update_table64, paper_update_table16   the same with a 64- or 16-cell slab table (the
+//                   paper scenes use 32, the library's default is 64)
 // Prints "<mode> <CPU us per step> <wall us per step>" (the wall clock counts every thread once).
 #include "../cpu_time.hpp"
 #include "../paper_variant.hpp"
@@ -113,21 +117,28 @@ magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetiza
       magnetic::paper_magnets(kPolarization_T), magnetic::LinearMagnetization{}, std::move(sum)};
 }
 
-double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval) {
+/// The paper scene with `c`'s defaults, or with K = `interval` and the forces held between solves.
+double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0) {
   Config c;
   c.seed = seed;
-  c.magnetic_interval = interval;
+  if (interval > 0) {
+    c.magnetic_interval = interval;
+    c.near_field_reach_m = 0.0;
+    c.near_field_sweeps = 0;
+  }
   c.polarization_T = kPolarization_T;
   auto sim = paper::make_simulation(paper::Scene::chain_formation, c, fluid::StillFluid{});
   return time_per_step_us(sim, steps);
 }
 
-double paper_with_update(std::uint64_t steps, std::uint64_t seed) {
+double paper_with_update(std::uint64_t steps, std::uint64_t seed, Index table_cells = paper::paper_table_cells) {
   paper::Knobs k;
   k.seed = seed;
   k.magnetic_interval = 20;
   k.polarization_T = kPolarization_T;
-  auto sim = paper::make_variant(paper::PaperDipoleSum{}, k, nullptr,
+  magnetic::SlabEwaldParameters slab;
+  slab.table_cells_per_period = table_cells;
+  auto sim = paper::make_variant(paper::PaperDipoleSum{slab}, k, nullptr,
                                  magnetic::NearFieldUpdate<magnetic::CuboidMagnets, magnetic::VolumeAveragedDipole>{
                                      {.reach_gap_m = 10e-6, .moment_sweeps = 4}, magnetic::paper_magnets(kPolarization_T)});
   return time_per_step_us(sim, steps);
@@ -155,9 +166,12 @@ int main(int argc, char** argv) {
     if (mode == "dipoles_slab") {
       us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero(), fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
     }
-    if (mode == "paper") us = paper_scene(steps, seed, 10);
+    if (mode == "paper") us = paper_scene(steps, seed);
+    if (mode == "paper_held") us = paper_scene(steps, seed, 10);
     if (mode == "paper_k1") us = paper_scene(steps, seed, 1);
     if (mode == "paper_update") us = paper_with_update(steps, seed);
+    if (mode == "paper_update_table64") us = paper_with_update(steps, seed, 64);
+    if (mode == "paper_update_table16") us = paper_with_update(steps, seed, 16);
     if (us < 0) {
       std::fprintf(stderr, "peer_scene: unknown mode '%s'\n", mode.c_str());
       return 2;
