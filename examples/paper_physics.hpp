@@ -69,7 +69,7 @@ struct Config {
   /// mutual-dipole solve every `magnetic_interval` steps; in between, the moments and forces of
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
   /// `near_field_sweeps` Jacobi sweeps, the rest held. K = 20 with a 10 um reach and 4 sweeps has
-  /// 0.33% RMS magnetic force error (K = 10 with held forces: 2.1%) at 0.4-0.7 times its cost.
+  /// 0.33% RMS magnetic force error (K = 10 with held forces: 2.1%) at 0.55-0.7 times its cost.
   /// near_field_reach_m = near_field_sweeps = 0 holds the forces between solves.
   std::uint64_t magnetic_interval = 20;  ///< steps between mutual-dipole solves
   double near_field_reach_m = 10e-6;     ///< surface gap of the pairs updated between solves [m]
