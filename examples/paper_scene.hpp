@@ -145,7 +145,7 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
                                      : "threads (this build has no OpenMP: 1 only)")
       ->check(integer_in(1, parallel::enabled() ? 1024 : 1))->capture_default_str();
   app.add_option("--magnetic-interval", c.magnetic_interval,
-                 "steps between magnetic solves, forces held in between (1: every step)")
+                 "steps between magnetic solves (1: every step); in between, the near-field update or held forces")
       ->check(integer_in(1, 1e6))->capture_default_str();
   app.add_option("--near-field-reach", c.near_field_reach_m,
                  "between solves, update the moments and forces of pairs with surface gaps below this [m] "
