@@ -3,7 +3,7 @@
 //
 // Knobs, each swept with the others at the harness's baseline (tolerance 1e-8, SlabEwaldSum with
 // a 64-cell table, K = 10 with the forces held between solves, dt = 1e-7 s; the row named
-// "default" — the paper scenes' default until 4b4931a; theirs now is the moments row at K = 20,
+// "default" (the paper scenes' default until 4b4931a); theirs now is the moments row at K = 20,
 // with a 32-cell table, see table_update): the mutual solver's relative tolerance; the periodic
 // method and its resolution or cutoff (SlabEwaldSum table cells, MinimumImageSum r_c, ImageSum
 // R_c with the continuum tail); the magnetic interval K (forces held between solves); K with the
