@@ -276,3 +276,38 @@ TEST_CASE("a slow field policy is evaluated every K steps and its force held in 
   static_assert(time_scale_of<Slow<CountingField>>() == TimeScale::slow);
   static_assert(time_scale_of<CountingField>() == TimeScale::fast);
 }
+
+TEST_CASE("extrapolated slow forces follow a force linear in time exactly from the second interval") {
+  using Physics = Forces<Slow<CountingField>>;
+  SimulationOptions options{.time_step_s = 1.0, .slow_interval_steps = 5, .extrapolate_slow_forces = true};
+  Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{one_particle(1.0), open_box, Physics{},
+                                                               options};
+  // F(t) = t: held until the refresh at t = 5 (nothing to extrapolate from), then on the line
+  // through the last two refreshes, which is F itself.
+  std::vector<double> seen, fractions;
+  for (int n = 1; n <= 13; ++n) {
+    sim.run(1);
+    seen.push_back(sim.particles().force()[0][0]);
+    fractions.push_back(sim.slow_extrapolation());
+  }
+  CHECK(sim.forces().get<0>().evaluations == 3);  // initial, steps 5 and 10: no extra evaluations
+  for (int n = 1; n <= 5; ++n) CHECK(seen[n - 1] == doctest::Approx(n < 5 ? 0.0 : 5.0).epsilon(1e-15));
+  for (int n = 6; n <= 13; ++n) CHECK(seen[n - 1] == doctest::Approx(n).epsilon(1e-14));
+  CHECK(fractions[5] == doctest::Approx(0.2).epsilon(1e-15));   // step 6: 1/5 past the refresh at 5
+  CHECK(fractions[9] == 0.0);                                    // step 10 is a refresh
+  CHECK(fractions[12] == doctest::Approx(0.6).epsilon(1e-15));  // step 13
+  CHECK(sim.applied_slow_force_N(0).x() == doctest::Approx(13.0).epsilon(1e-14));
+  CHECK(sim.slow_field_force_N()[0].x() == 10.0);  // the last refresh's, as before
+
+  // A checkpoint keeps the two refreshes: a restored run extrapolates the same way.
+  OutArchive saved;
+  sim.save(saved);
+  sim.run(1);
+  Simulation<VelocityVerlet, neighbour::AllPairs, Physics> restored{one_particle(1.0), open_box, Physics{}, options};
+  InArchive in(saved.bytes());
+  restored.load(in);
+  CHECK(in.at_end());
+  restored.run(1);
+  CHECK(restored.particles().force()[0][0] == sim.particles().force()[0][0]);
+  CHECK(restored.particles().velocity()[0] == sim.particles().velocity()[0]);
+}

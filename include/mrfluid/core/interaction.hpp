@@ -27,6 +27,10 @@ struct StepContext {
   /// slow_interval_steps-th step and the initial evaluation); true outside a Simulation, where
   /// every evaluation is a full one. Multiple-time-step corrections key on it.
   bool slow_refresh = true;
+  /// Between refreshes with SimulationOptions::extrapolate_slow_forces: the slow forces applied
+  /// are F_k + f (F_k - F_{k-1}) with this f (integrate/slow_field_hold.hpp); 0 when they are
+  /// held. A fast policy that corrects part of the slow forces takes that part out at the same f.
+  double slow_extrapolation = 0.0;
 
   /// Reports a problem; the loop turns it into an exception or a warning after the pass.
   void flag(const char* cause, ParticleId id_i, ParticleId id_j, double value,

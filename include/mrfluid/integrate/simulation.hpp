@@ -20,6 +20,7 @@
 #include "mrfluid/integrate/observer.hpp"
 #include "mrfluid/integrate/pair_store.hpp"
 #include "mrfluid/integrate/relaxation.hpp"
+#include "mrfluid/integrate/slow_field_hold.hpp"
 #include "mrfluid/integrate/particle_store.hpp"
 #include "mrfluid/integrate/velocity_verlet.hpp"
 #include "mrfluid/neighbour/search.hpp"
@@ -58,6 +59,10 @@ struct SimulationOptions {
   /// Multiple time stepping: field policies declaring `time_scale = TimeScale::slow` (or wrapped
   /// in Slow<P>) are evaluated every this many steps and their forces held in between (>= 1).
   std::uint64_t slow_interval_steps = 1;
+  /// Between slow evaluations, extrapolate their forces and torques along the line through the
+  /// last two evaluations instead of holding them (integrate/slow_field_hold.hpp). Fast policies
+  /// that correct part of the slow forces read the fraction from StepContext::slow_extrapolation.
+  bool extrapolate_slow_forces = false;
   WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
 };
 
@@ -114,9 +119,16 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     return drag_.empty() ? LinearDrag{} : drag_[i];
   }
 
-  /// The held forces of the slow field policies (Slow<P>) by particle index [N], as applied at
-  /// the last evaluation; empty when the set has none.
-  [[nodiscard]] std::span<const Vec3> slow_field_force_N() const noexcept { return slow_force_; }
+  /// The forces of the slow field policies (Slow<P>) by particle index at their last refresh
+  /// [N]; empty when the set has none. With extrapolate_slow_forces, the last evaluation applied
+  /// these plus slow_extrapolation() times their change since the refresh before.
+  [[nodiscard]] std::span<const Vec3> slow_field_force_N() const noexcept { return slow_.force_N(); }
+  /// The slow field policies' force on particle i as the last evaluation applied it [N].
+  [[nodiscard]] Vec3 applied_slow_force_N(Index i) const noexcept {
+    return slow_.applied_force_N(i, slow_extrapolation_);
+  }
+  /// The extrapolation fraction f of the last evaluation (0: the slow forces were held).
+  [[nodiscard]] double slow_extrapolation() const noexcept { return slow_extrapolation_; }
 
   /// The energy ledger now (kinetic energy measured on call).
   [[nodiscard]] const EnergyLedger& energy() const noexcept {
@@ -243,9 +255,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     particle_states_.save(out);
     out.write(drag_);
     out.write(added_mass_);
-    out.write(slow_force_);
-    out.write(slow_torque_);
-    out.write(slow_stored_J_);
+    slow_.save(out);
+    out.write(slow_extrapolation_);
     forces_.for_each([&](const auto& p, auto) {
       if constexpr (Serializable<std::decay_t<decltype(p)>>) p.save(out);
     });
@@ -264,9 +275,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     particle_states_.load(in);
     in.read(drag_);
     in.read(added_mass_);
-    in.read(slow_force_);
-    in.read(slow_torque_);
-    in.read(slow_stored_J_);
+    slow_.load(in);
+    in.read(slow_extrapolation_);
     forces_.for_each([&](auto& p, auto) {
       if constexpr (Serializable<std::decay_t<decltype(p)>>) p.load(in);
     });
@@ -302,8 +312,11 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     const std::uint64_t evaluation_step = initial ? step_ : step_ + 1;
     // Slow field policies (time_scale == slow) are evaluated every slow_interval_steps-th step.
     const bool refresh_slow = initial || evaluation_step % options_.slow_interval_steps == 0;
+    slow_extrapolation_ = options_.extrapolate_slow_forces && !refresh_slow
+                              ? slow_.extrapolation(evaluation_step, particles_.size())
+                              : 0.0;
     const StepContext ctx{time_s_, initial ? 0.0 : dt_s_, evaluation_step, &domain_, &flags_,
-                          refresh_slow};
+                          refresh_slow, slow_extrapolation_};
     flags_.clear();
     auto f = particles_.force();
     auto t = particles_.torque();
@@ -315,12 +328,10 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
 
     if constexpr (ForceSet::any_field) {
       // Fast field policies every evaluation; slow ones on refresh steps into their own
-      // arrays, whose forces are held in between.
+      // arrays, whose forces are held (or extrapolated) in between.
       if constexpr (any_slow_field) {
         if (refresh_slow) {
-          slow_force_.assign(particles_.size(), Vec3::Zero());
-          slow_torque_.assign(particles_.size(), Vec3::Zero());
-          slow_stored_J_ = 0.0;
+          slow_.begin_refresh(particles_.size(), evaluation_step, options_.extrapolate_slow_forces && !initial);
         }
       }
       forces_.for_each([&](auto& p, auto) {
@@ -328,9 +339,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
         if constexpr (FieldForce<P>) {
           if constexpr (time_scale_of<P>() == TimeScale::slow) {
             if (refresh_slow) {
-              FieldOutput out{slow_force_, slow_torque_, particles_.magnetic_moment(), 0.0};
+              FieldOutput out{slow_.force_N(), slow_.torque_Nm(), particles_.magnetic_moment(), 0.0};
               p.compute_field(std::as_const(particles_), domain_, ctx, out);
-              slow_stored_J_ += out.stored_energy_J;
+              slow_.stored_J() += out.stored_energy_J;
             }
           } else {
             FieldOutput out{f, t, particles_.magnetic_moment(), 0.0};
@@ -340,11 +351,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
         }
       });
       if constexpr (any_slow_field) {
-        for (Index i = 0; i < particles_.size(); ++i) {
-          f[i] += slow_force_[i];
-          t[i] += slow_torque_[i];
-        }
-        stored += slow_stored_J_;
+        slow_.add_to(f, t, slow_extrapolation_);
+        stored += std::as_const(slow_).stored_J();
       }
     }
     if constexpr (ForceSet::any_pair) {
@@ -407,9 +415,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   PairStore<Policies...> pair_store_;
   ParticleStore<Policies...> particle_states_;
   detail::ForcePasses<Policies...> passes_;  ///< the pair and particle loops and their scratch
-  std::vector<Vec3> slow_force_;   ///< held forces of the slow field policies [N]
-  std::vector<Vec3> slow_torque_;  ///< held torques of the slow field policies [N m]
-  double slow_stored_J_ = 0.0;
+  detail::SlowFieldHold slow_;  ///< the slow field policies' forces between their refreshes
+  double slow_extrapolation_ = 0.0;  ///< f of the last evaluation (slow_field_hold.hpp)
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
   detail::DragKick kick_;  ///< the kick and its cached gains (derived, not checkpointed)
