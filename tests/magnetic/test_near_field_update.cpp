@@ -177,6 +177,97 @@ TEST_CASE("near-field update: a short reach, sweeps against the held forces and 
   CHECK(converged_block < two_sweeps);
 }
 
+TEST_CASE("near-field update: continued sweeps converge the near block over the steps") {
+  // Every pair in reach, the moved configuration held for 8 steps at 2 sweeps each: continued
+  // from step to step the sweeps reach the mutual solve, as 16 sweeps in one step do; started
+  // from the solve's moments every step they stay at the error of 2 sweeps.
+  Solve solve = converged();
+  const Evaluation exact = evaluate(solve, configuration(true));
+  auto moment_error = [&](bool carry_on) {
+    Particles before = configuration(false), after = configuration(true);
+    const Evaluation held = evaluate(solve, before);
+    std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+    std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+    Update update({.reach_gap_m = 1.0, .moment_sweeps = 2, .continue_sweeps = carry_on}, LinearField{});
+    FlagBuffer flags;
+    std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+    FieldOutput out{f, t, m, 0.0};
+    update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+    std::vector<double> errors;
+    for (int step = 1; step <= 8; ++step) {
+      update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+      const std::vector<Vec3> moments(update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end());
+      errors.push_back(relative_rms(moments, exact.moment));
+    }
+    CHECK(flags.size() == 0);
+    return errors;
+  };
+  const std::vector<double> continued = moment_error(true), restarted = moment_error(false);
+  MESSAGE("continued: " << continued.front() << " -> " << continued.back() << "; restarted: " << restarted.back());
+  CHECK(continued.front() == restarted.front());
+  CHECK(restarted.back() == restarted.front());
+  CHECK(continued.back() < 1e-4);
+  CHECK(continued.back() < 0.01 * restarted.back());
+}
+
+namespace {
+/// Six spheres in uniform motion, x(s) = x(0) + s v: a chain of four closing along z and tilting,
+/// a fifth beside it coming nearer, a sixth further out passing by [s in units of the motion].
+Particles moving(double s) {
+  Particles p;
+  for (int k = 0; k < 4; ++k) add(p, Vec3(0.15 * s * k * kA, 0, k * (2.3 - 0.1 * s) * kA));
+  add(p, Vec3((3.0 - 0.2 * s) * kA, 0.2 * kA, 1.1 * kA));
+  add(p, Vec3(-5.0 * kA, (1.0 + 0.4 * s) * kA, (4.0 - 0.3 * s) * kA));
+  return p;
+}
+
+/// Solves at s = 0 and s = h, then the step at s = 1.5 h with the slow forces held (f = 0) or
+/// extrapolated (f = 0.5) and the policy told so: the RMS error of the applied forces against a
+/// converged solve there.
+double lag_error(double h, double fraction, const NearFieldUpdateParameters& parameters) {
+  Solve solve = converged();
+  Update update(parameters, LinearField{});
+  FlagBuffer flags;
+  std::vector<Evaluation> solves;
+  for (const double s : {0.0, h}) {
+    Particles p = moving(s);
+    solves.push_back(evaluate(solve, p));
+    std::copy(solves.back().moment.begin(), solves.back().moment.end(), p.magnetic_moment().begin());
+    std::vector<Vec3> f(p.size(), Vec3::Zero()), t = f, m = f;
+    FieldOutput out{f, t, m, 0.0};
+    update.compute_field(p, kOpen, StepContext{s, 1e-7, 0, &kOpen, &flags, true}, out);
+  }
+  Particles now = moving(1.5 * h);
+  std::copy(solves[1].moment.begin(), solves[1].moment.end(), now.magnetic_moment().begin());
+  std::vector<Vec3> f(now.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.compute_field(now, kOpen, StepContext{1.5 * h, 1e-7, 1, &kOpen, &flags, false, fraction}, out);
+  std::vector<Vec3> applied(now.size());
+  for (std::size_t i = 0; i < applied.size(); ++i) {
+    applied[i] = solves[1].force[i] + fraction * (solves[1].force[i] - solves[0].force[i]) + f[i];
+  }
+  return relative_rms(applied, evaluate(solve, moving(1.5 * h)).force);
+}
+}  // namespace
+
+TEST_CASE("near-field update: with the slow forces extrapolated, the far pairs' lag is of second order") {
+  // Reach 0.7 a: the chain's neighbours are near; its second neighbours, the fifth and the sixth
+  // sphere are far, and held they lag by O(h). Extrapolated from the last two solves (the rest
+  // field and the far forces on the line through them, the near pairs and the applied field's
+  // share taken out and followed as before) the lag is O(h^2): halving h quarters it.
+  const NearFieldUpdateParameters parameters{.reach_gap_m = 0.7 * kA, .moment_sweeps = 16};
+  const double held = lag_error(0.2, 0.0, parameters), held_half = lag_error(0.1, 0.0, parameters);
+  const double extrapolated = lag_error(0.2, 0.5, parameters), extrapolated_half = lag_error(0.1, 0.5, parameters);
+  MESSAGE("held " << held << " -> " << held_half << "; extrapolated " << extrapolated << " -> " << extrapolated_half);
+  CHECK(extrapolated < 0.3 * held);
+  CHECK(held / held_half == doctest::Approx(2.0).epsilon(0.2));
+  CHECK(extrapolated / extrapolated_half == doctest::Approx(4.0).epsilon(0.25));
+  // Every pair in reach: nothing is extrapolated but what the policy takes out again, so f
+  // changes nothing but rounding.
+  const NearFieldUpdateParameters all{.reach_gap_m = 1.0, .moment_sweeps = 16};
+  CHECK(lag_error(0.2, 0.5, all) == doctest::Approx(lag_error(0.2, 0.0, all)).epsilon(1e-6));
+}
+
 TEST_CASE("near-field update: a checkpoint taken after a solve continues bit for bit") {
   Particles before = configuration(false);
   Solve solve = converged();

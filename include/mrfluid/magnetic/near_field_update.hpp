@@ -42,8 +42,25 @@
 /// gets the applied field's change between the two points in H_rest, and its base moves to the
 /// new point with that point's gradient.
 ///
-/// What stays lagged: the far pairs and the other periodic images (the smooth part of the slab
-/// sum, with the slab's demagnetization) in H_rest and their forces on the moments' change, the
+/// With `continue_sweeps` (the default) each step's sweeps start from the last step's moments
+/// instead of m^0, so that the near block keeps converging over the interval (a few sweeps per
+/// step then do what many would from m^0); after a refused sweep, and with one sweep per step,
+/// they start from m^0.
+///
+/// With the slow forces extrapolated (SimulationOptions::extrapolate_slow_forces: the Simulation
+/// applies F_k + f (F_k - F_{k-1}), f from StepContext::slow_extrapolation), the policy keeps the
+/// two kinds of change apart. At each solve after the first it records, for the new near pairs,
+/// their force at the solve before (its moments and separations), each particle's H_rest less
+/// the applied field there, and the near pairs' and the applied field's force; between solves it
+/// adds f times the change of the first to H_rest, and takes f times the change of the near and
+/// applied forces out of the extrapolated ones (it follows those itself). So the far pairs and
+/// the periodic images move on the line through the last two solves (their lag becomes O((K
+/// dt)^2)), and the near block is updated as before.
+///
+/// What stays lagged: the far pairs' response to the near block's change of moments (a contact
+/// that snaps shut changes its moments by percents within a few steps, and that is not on a line
+/// through the solves), without extrapolation the far pairs and the other periodic images (the
+/// smooth part of the slab sum, with the slab's demagnetization) in H_rest and their forces, the
 /// change of G along the path, and pairs that came within reach after the solve (they are taken
 /// from the next solve on). Its stored energy is that of NearFieldCorrection, the pair energies'
 /// change at the held moments (the moments' update does work that the ledger does not book).
@@ -53,14 +70,18 @@
 ///
 /// Parameters: reach_gap_m >= 0 [m] (0: no near pairs; the moments then follow only the applied
 /// field's gradient, and with 0 sweeps the held forces stay as they are, corrected only for
-/// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2). Cost per step: one
-/// kernel evaluation per near pair (its force at the solve is kept) and two fields per near pair
-/// and sweep; O(N) besides; one thread. At each solve: a cell-list search.
+/// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2); continue_sweeps.
+/// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
+/// fields per near pair and sweep; O(N) besides. The pair and particle loops run on the OpenMP
+/// threads (core/parallel.hpp): each particle gathers its partners' fields and forces through an
+/// adjacency built at the solve, so every result is written by one iteration and a run does not
+/// depend on the thread count. At each solve: a cell-list search.
 
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/domain.hpp"
 #include "mrfluid/core/error.hpp"
 #include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/serialization.hpp"
 #include "mrfluid/core/types.hpp"
@@ -85,6 +106,9 @@ namespace mrfluid::magnetic {
 struct NearFieldUpdateParameters {
   double reach_gap_m = 0.0;  ///< surface gap [m] within which a pair is updated, >= 0 (0: none)
   int moment_sweeps = 2;     ///< Jacobi sweeps of the near block per step, [0, 16]
+  /// Each step's sweeps start from the last step's moments (true; with at least 2 sweeps and
+  /// none refused since the solve) or from the solve's (false).
+  bool continue_sweeps = true;
 
   void validate() const {
     require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
@@ -100,6 +124,9 @@ struct NearFieldPair {
   std::uint32_t i = 0, j = 0;
   Vec3 reference_separation_m = Vec3::Zero();  ///< r^0_ij = x_j - x_i (minimum image) [m]
   Vec3 solve_force_on_i_N = Vec3::Zero();      ///< F_ij(m^0_i, m^0_j, r^0_ij) [N]
+  /// F_ij at this solve less F_ij at the solve before (its moments and separation) [N]; zero
+  /// without that solve
+  Vec3 force_change_on_i_N = Vec3::Zero();
   double solve_energy_J = 0.0;                 ///< U_ij(m^0_i, m^0_j, r^0_ij) [J]
 };
 
@@ -144,9 +171,13 @@ class NearFieldUpdate {
     }
     const auto x = particles.position();
     const auto a = particles.radius();
+    const std::size_t pairs = pairs_.size();
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    static_cast<void>(threads);  // used only by the pragmas
     // Each near pair's kernel at its current separation, once per step.
-    now_.resize(pairs_.size());
-    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    now_.resize(pairs);
+    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
+    for (std::size_t k = 0; k < pairs; ++k) {
       const NearFieldPair& p = pairs_[k];
       const Vec3 d = domain.minimum_image(x[p.j] - x[p.i]);
       const double r = d.norm();
@@ -158,21 +189,36 @@ class NearFieldUpdate {
     for (Index i = 0; i < n; ++i) {
       moved_field_[i] = rest_field_[i] + applied_gradient_[i] * domain.minimum_image(x[i] - base_position_[i]);
     }
-    updated_ = held_;
+    // With the slow forces extrapolated, the rest of the field is extrapolated at the same f,
+    // and the near pairs' and the applied field's share of the extrapolated forces is taken out
+    // (this policy follows those itself).
+    const double f = has_rates_ ? ctx.slow_extrapolation : 0.0;
+    if (f != 0.0) {
+      for (Index i = 0; i < n; ++i) {
+        moved_field_[i] += f * rest_field_change_[i];
+        correction_[i] -= f * followed_force_change_[i];
+      }
+    }
+    // Continued from the last step's moments unless a sweep was refused since the solve (a
+    // diverging block would otherwise grow step after step); one sweep per step cannot tell.
+    const bool carry_on = parameters_.continue_sweeps && parameters_.moment_sweeps >= 2 && !warned_since_solve_;
+    if (!carry_on || updated_.size() != n) updated_ = held_;
+    field_.resize(n);
     double last_change = std::numeric_limits<double>::infinity();
     for (int sweep = 0; sweep < parameters_.moment_sweeps; ++sweep) {
-      field_ = moved_field_;
-      for (std::size_t k = 0; k < pairs_.size(); ++k) {
-        const NearFieldPair& p = pairs_[k];
-        field_[p.i] += now_[k].coupling.field(now_[k].unit, updated_[p.j]);
-        field_[p.j] += now_[k].coupling.field(now_[k].unit, updated_[p.i]);
+      // Each particle gathers its near partners' fields (the adjacency of the solve), so the
+      // particles split over the threads with nothing shared.
+      MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
+      for (Index i = 0; i < n; ++i) {
+        Vec3 field = moved_field_[i];
+        for (std::size_t e = adjacency_offset_[i]; e < adjacency_offset_[i + 1]; ++e) {
+          const Neighbour& nb = adjacency_[e];
+          field += now_[nb.pair].coupling.field(now_[nb.pair].unit, updated_[nb.other]);
+        }
+        field_[i] = polarizability_[i] * field;  // the next iterate, kept until the sweep is accepted
       }
       double change = 0.0;
-      for (Index i = 0; i < n; ++i) {
-        const Vec3 next = polarizability_[i] * field_[i];
-        change += (next - updated_[i]).squaredNorm();
-        field_[i] = next;  // the next iterate, kept until the sweep is accepted
-      }
+      for (Index i = 0; i < n; ++i) change += (field_[i] - updated_[i]).squaredNorm();
       // Jacobi on the near block diverges where alpha T has an eigenvalue beyond +-1 (point
       // dipoles in deep overlap): a sweep that changes the moments more than the one before is
       // not taken, and the last contracting iterate stays.
@@ -186,21 +232,39 @@ class NearFieldUpdate {
       last_change = change;
       std::swap(updated_, field_);
     }
-    double energy_J = 0.0;
-    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    // Each pair's force change and energy once, then gathered per particle.
+    pair_force_change_.resize(pairs);
+    pair_energy_change_.resize(pairs);
+    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
+    for (std::size_t k = 0; k < pairs; ++k) {
       const NearFieldPair& p = pairs_[k];
       const PairNow& now = now_[k];
-      if (!(now.distance_m > 0.0)) continue;
-      const Vec3 df = now.coupling.force_on_i(now.unit, now.distance_m, updated_[p.i], updated_[p.j]) -
-                      p.solve_force_on_i_N;
-      correction_[p.i] += df;
-      correction_[p.j] -= df;
-      energy_J += now.coupling.energy(now.unit, held_[p.i], held_[p.j]) - p.solve_energy_J;
+      if (!(now.distance_m > 0.0)) {
+        pair_force_change_[k].setZero();
+        pair_energy_change_[k] = 0.0;
+        continue;
+      }
+      pair_force_change_[k] =
+          now.coupling.force_on_i(now.unit, now.distance_m, updated_[p.i], updated_[p.j]) - p.solve_force_on_i_N;
+      pair_energy_change_[k] = now.coupling.energy(now.unit, held_[p.i], held_[p.j]) - p.solve_energy_J;
     }
+    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
     for (Index i = 0; i < n; ++i) {
-      correction_[i] += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
-      out.force_N[i] += correction_[i];
+      Vec3 df = correction_[i];
+      for (std::size_t e = adjacency_offset_[i]; e < adjacency_offset_[i + 1]; ++e) {
+        const Neighbour& nb = adjacency_[e];
+        if (nb.first) {
+          df += pair_force_change_[nb.pair];
+        } else {
+          df -= pair_force_change_[nb.pair];
+        }
+      }
+      df += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
+      correction_[i] = df;
+      out.force_N[i] += df;
     }
+    double energy_J = 0.0;
+    for (const double e : pair_energy_change_) energy_J += e;
     out.stored_energy_J = energy_J;
   }
 
@@ -214,6 +278,12 @@ class NearFieldUpdate {
   /// Checkpoint: what the last solve left (so that a restarted run repeats bit for bit).
   void save(OutArchive& out) const {
     out.write(pairs_);
+    out.write(solve_position_);
+    out.write(solve_applied_field_);
+    out.write(rest_field_change_);
+    out.write(followed_force_change_);
+    out.write(has_rates_);
+    out.write(updated_);
     out.write(held_);
     out.write(rest_field_);
     out.write(polarizability_);
@@ -224,6 +294,12 @@ class NearFieldUpdate {
   }
   void load(InArchive& in) {
     in.read(pairs_);
+    in.read(solve_position_);
+    in.read(solve_applied_field_);
+    in.read(rest_field_change_);
+    in.read(followed_force_change_);
+    in.read(has_rates_);
+    in.read(updated_);
     in.read(held_);
     in.read(rest_field_);
     in.read(polarizability_);
@@ -232,6 +308,7 @@ class NearFieldUpdate {
     in.read(solve_gradient_);
     in.read(ids_);
     idle_ = nothing_to_update();
+    build_adjacency(ids_.size());
   }
 
  private:
@@ -241,15 +318,26 @@ class NearFieldUpdate {
     const auto x = particles.position();
     const auto a = particles.radius();
     const auto mu_r = particles.relative_permeability();
+    // The solve before, for the rates of change (extrapolation): the same particles only.
+    const bool previous = !ids_.empty() &&
+                          std::equal(ids_.begin(), ids_.end(), particles.id().begin(), particles.id().end());
+    std::swap(previous_moment_, held_);
+    std::swap(previous_position_, solve_position_);
+    std::swap(previous_applied_field_, solve_applied_field_);
+    std::swap(previous_gradient_, solve_gradient_);
     held_.assign(particles.magnetic_moment().begin(), particles.magnetic_moment().end());
     base_position_.assign(x.begin(), x.end());
+    solve_position_.assign(x.begin(), x.end());
     ids_.assign(particles.id().begin(), particles.id().end());
     polarizability_.resize(n);
     rest_field_.resize(n);
     applied_gradient_.resize(n);
     solve_gradient_.resize(n);
+    solve_applied_field_.resize(n);
     for (Index i = 0; i < n; ++i) {
-      applied_gradient_[i] = field_and_gradient(sources_, x[i]).grad_H_A_m2;
+      const FieldAndGradient applied = field_and_gradient(sources_, x[i]);
+      applied_gradient_[i] = applied.grad_H_A_m2;
+      solve_applied_field_[i] = applied.H_A_m;
       polarizability_[i] = sphere_polarizability_m3(a[i], mu_r[i]);
       solve_gradient_[i] = applied_gradient_[i];
       rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
@@ -265,9 +353,59 @@ class NearFieldUpdate {
       const DipoleCoupling c = kernel_.coupling(r, a[pair.i], a[pair.j]);
       const Vec3 unit = d / r;
       pairs_.push_back({pair.i, pair.j, d, c.force_on_i(unit, r, held_[pair.i], held_[pair.j]),
-                        c.energy(unit, held_[pair.i], held_[pair.j])});
+                        Vec3::Zero(), c.energy(unit, held_[pair.i], held_[pair.j])});
       rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
       rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
+    }
+    build_adjacency(n);
+    has_rates_ = previous;
+    if (previous) record_changes(particles, domain);
+  }
+
+  /// Each particle's near pairs (pair index, partner, whether it is the pair's i), in pair order.
+  void build_adjacency(Index n) {
+    adjacency_offset_.assign(n + 1, 0);
+    for (const NearFieldPair& p : pairs_) {
+      ++adjacency_offset_[p.i + 1];
+      ++adjacency_offset_[p.j + 1];
+    }
+    for (Index i = 0; i < n; ++i) adjacency_offset_[i + 1] += adjacency_offset_[i];
+    adjacency_.resize(2 * pairs_.size());
+    std::vector<std::size_t>& fill = adjacency_fill_;
+    fill.assign(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      const NearFieldPair& p = pairs_[k];
+      adjacency_[fill[p.i]++] = Neighbour{static_cast<std::uint32_t>(k), p.j, true};
+      adjacency_[fill[p.j]++] = Neighbour{static_cast<std::uint32_t>(k), p.i, false};
+    }
+  }
+
+  /// The changes since the solve before, for the same near pairs: each pair's force, each
+  /// particle's rest of the field less the applied field (the particles' own field; the applied
+  /// one is followed along the gradient), and each particle's force of the near pairs and the
+  /// applied field (the share of the slow forces that this policy follows itself).
+  void record_changes(const Particles& particles, const Domain& domain) {
+    const Index n = particles.size();
+    const auto a = particles.radius();
+    rest_field_change_.resize(n);
+    followed_force_change_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      const Vec3 previous_rest = polarizability_[i] > 0.0 ? Vec3(previous_moment_[i] / polarizability_[i]) : Vec3::Zero();
+      rest_field_change_[i] = (rest_field_[i] - solve_applied_field_[i]) - (previous_rest - previous_applied_field_[i]);
+      followed_force_change_[i] =
+          constants::mu0 * (solve_gradient_[i] * held_[i] - previous_gradient_[i] * previous_moment_[i]);
+    }
+    for (NearFieldPair& p : pairs_) {
+      const Vec3 d = domain.minimum_image(previous_position_[p.j] - previous_position_[p.i]);
+      const double r = d.norm();
+      if (!(r > 0.0)) continue;
+      const DipoleCoupling c = kernel_.coupling(r, a[p.i], a[p.j]);
+      const Vec3 unit = d / r;
+      rest_field_change_[p.i] += c.field(unit, previous_moment_[p.j]);
+      rest_field_change_[p.j] += c.field(unit, previous_moment_[p.i]);
+      p.force_change_on_i_N = p.solve_force_on_i_N - c.force_on_i(unit, r, previous_moment_[p.i], previous_moment_[p.j]);
+      followed_force_change_[p.i] += p.force_change_on_i_N;
+      followed_force_change_[p.j] -= p.force_change_on_i_N;
     }
   }
 
@@ -311,7 +449,26 @@ class NearFieldUpdate {
   std::vector<Mat3> applied_gradient_;  ///< grad H_ext at the base position [A/m^2]
   std::vector<Mat3> solve_gradient_;    ///< grad H_ext at the solve's position [A/m^2]
   std::vector<PairNow> now_;
+  /// A particle's near pair: its index in pairs_, the partner, and whether the particle is its i.
+  struct Neighbour {
+    std::uint32_t pair = 0;
+    std::uint32_t other = 0;
+    bool first = true;
+  };
+  std::vector<std::size_t> adjacency_offset_, adjacency_fill_;  ///< CSR offsets into adjacency_
+  std::vector<Neighbour> adjacency_;
+  std::vector<Vec3> pair_force_change_;     ///< per pair, this step [N]
+  std::vector<double> pair_energy_change_;  ///< per pair, this step [J]
+  /// Below this many particles the loops run on one thread.
+  static constexpr std::size_t parallel_min_particles = 64;
   std::vector<double> polarizability_;
+  // For the extrapolation of the slow forces (StepContext::slow_extrapolation):
+  std::vector<Vec3> solve_position_, solve_applied_field_;  ///< x^0 [m], H_ext(x^0) [A/m]
+  std::vector<Vec3> previous_moment_, previous_position_, previous_applied_field_;  ///< the solve before
+  std::vector<Mat3> previous_gradient_;                      ///< grad H_ext there [A/m^2]
+  std::vector<Vec3> rest_field_change_;      ///< of H_rest - H_ext since the solve before [A/m]
+  std::vector<Vec3> followed_force_change_;  ///< of the near pairs' and applied field's force [N]
+  bool has_rates_ = false;                   ///< the changes above are set
   bool idle_ = false;  ///< zero moments and gradients at the last solve: nothing to update
   std::vector<ParticleId> ids_;
   bool warned_since_solve_ = false;  ///< a non-contracting sweep was reported since the solve
