@@ -71,9 +71,12 @@ struct Config {
   /// `near_field_sweeps` Jacobi sweeps, the rest held. K = 20 with a 10 um reach and 4 sweeps has
   /// 0.33% RMS magnetic force error (K = 10 with held forces: 2.1%) at 0.55-0.7 times its cost.
   /// near_field_reach_m = near_field_sweeps = 0 holds the forces between solves.
-  std::uint64_t magnetic_interval = 20;  ///< steps between mutual-dipole solves
-  double near_field_reach_m = 10e-6;     ///< surface gap of the pairs updated between solves [m]
-  int near_field_sweeps = 4;             ///< Jacobi sweeps of their moments per step, [0, 16]
+  std::uint64_t magnetic_interval = 80;  ///< steps between mutual-dipole solves
+  double near_field_reach_m = 20e-6;     ///< surface gap of the pairs updated between solves [m]
+  int near_field_sweeps = 2;             ///< Jacobi sweeps of their moments per step, [0, 16]
+  /// Between solves the slow forces and the rest of the field are extrapolated along the line
+  /// through the last two solves (integrate/slow_field_hold.hpp), instead of held.
+  bool magnetic_extrapolation = true;
   double contact_stiffness_N_m = 3.0;  ///< k_n = k_s (Table 1: 3.0)
   double time_step_s = 1e-7;           ///< Table 1
   double max_overlap_warning = 0.1;    ///< runaway detector threshold, overlap / diameter
@@ -148,7 +151,8 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
   Particles particles = paper_particles(box, c.seed);
   SimulationOptions options{.time_step_s = c.time_step_s,
                             .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
-                            .slow_interval_steps = c.magnetic_interval};
+                            .slow_interval_steps = c.magnetic_interval,
+                            .extrapolate_slow_forces = c.magnetic_extrapolation};
   options.warnings = std::move(warnings);
   return PaperSimulation<Flow>{std::move(particles), box, std::move(physics), options,
                                neighbour::VerletList<>{0.1 * Config::radius_m}};

@@ -154,6 +154,9 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
   app.add_option("--near-field-sweeps", c.near_field_sweeps,
                  "Jacobi sweeps of those moments per step (0 with --near-field-reach 0: forces held between solves)")
       ->check(integer_in(0, 16))->capture_default_str();
+  app.add_flag("--magnetic-extrapolation,!--no-magnetic-extrapolation", c.magnetic_extrapolation,
+               "between solves, extrapolate the far magnetic forces and fields from the last two solves "
+               "(default), or hold them (--no-magnetic-extrapolation)");
   app.add_option("--contact-stiffness", c.contact_stiffness_N_m, "k_n = k_s [N/m] (Table 1: 3.0)")
       ->check(positive)->capture_default_str();
   app.add_option("--time-step", c.time_step_s, "dt [s] (Table 1: 1e-7)")
@@ -296,7 +299,7 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
       .set("scene", name(scene)).set("polarization_T", c.polarization_T).set("duration_s", c.duration_s)
       .set("time_step_s", c.time_step_s).set("steps", steps).set("snapshot_interval_s", c.snapshot_interval_s)
       .set("threads", c.threads).set("magnetic_interval_steps", c.magnetic_interval)
-      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("particles", Config::particles).set("radius_m", Config::radius_m)
+      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("magnetic_extrapolation", c.magnetic_extrapolation).set("particles", Config::particles).set("radius_m", Config::radius_m)
       .set("particle_density_kg_m3", Config::particle_density_kg_m3)
       .set("relative_permeability", Config::relative_permeability)
       .set("fluid_density_kg_m3", Config::fluid_density_kg_m3).set("viscosity_Pa_s", Config::viscosity_Pa_s)

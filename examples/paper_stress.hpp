@@ -57,7 +57,8 @@ template <class Sim, class Flow>
   }
   StressXz out;
   out.contact_Pa = an::pair_virial_stress_Pa(s.particles, s.domain, s.pairs, volume)(0, 2);
-  std::vector<Vec3> magnetic(sim.slow_field_force_N().begin(), sim.slow_field_force_N().end());
+  std::vector<Vec3> magnetic(sim.slow_field_force_N().size());
+  for (Index i = 0; i < magnetic.size(); ++i) magnetic[i] = sim.applied_slow_force_N(i);
   if (magnetic_correction_N.size() == magnetic.size()) {
     for (Index i = 0; i < magnetic.size(); ++i) magnetic[i] += magnetic_correction_N[i];
   }
