@@ -52,6 +52,8 @@ struct Knobs {
   double near_field_gap_m = 0.0;  ///< > 0: a NearFieldCorrection with this reach [m] corrects the held forces every step
   /// >= 0 (with near_field_gap_m > 0): a NearFieldUpdate with this many moment sweeps instead
   int near_moment_sweeps = -1;
+  bool extrapolate = false;  ///< SimulationOptions::extrapolate_slow_forces
+  bool continue_sweeps = true;  ///< NearFieldUpdateParameters::continue_sweeps
 };
 
 /// `Extra...`: more policies after the paper's (a NearFieldCorrection or NearFieldUpdate), the paper's indices kept.
@@ -98,7 +100,8 @@ VariantSimulation<Sum, Extra...> make_variant(Sum sum, const Knobs& k, MagneticR
   SimulationOptions options{.time_step_s = k.time_step_s,
                             .on_unstable_time_step = TimeStepCheck::warn,
                             .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
-                            .slow_interval_steps = k.magnetic_interval};
+                            .slow_interval_steps = k.magnetic_interval,
+                            .extrapolate_slow_forces = k.extrapolate};
   return VariantSimulation<Sum, Extra...>{std::move(particles), box, std::move(physics), options,
                                 neighbour::VerletList<>{0.1 * Config::radius_m}};
 }

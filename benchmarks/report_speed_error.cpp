@@ -3,12 +3,15 @@
 //
 // Knobs, each swept with the others at the harness's baseline (tolerance 1e-8, SlabEwaldSum with
 // a 64-cell table, K = 10 with the forces held between solves, dt = 1e-7 s; the row named
-// "default" (the paper scenes' default until 4b4931a); theirs now is the moments row at K = 20,
-// with a 32-cell table, see table_update): the mutual solver's relative tolerance; the periodic
+// "default" (the paper scenes' default until 4b4931a; theirs now is the extrapolate row at K = 80,
+// 20 um, 2 sweeps): the mutual solver's relative tolerance; the periodic
 // method and its resolution or cutoff (SlabEwaldSum table cells, MinimumImageSum r_c, ImageSum
 // R_c with the continuum tail); the magnetic interval K (forces held between solves); K with the
 // near-field correction (magnetic/near_field_correction.hpp) and its reach; K with the near-field
-// update (magnetic/near_field_update.hpp: the near block's moments too); dt.
+// update (magnetic/near_field_update.hpp: the near block's moments too); K with the update and
+// the slow forces extrapolated from the last two solves (SimulationOptions::
+// extrapolate_slow_forces), 32-cell table; the same with the sweeps restarted from the solve's
+// moments every step (continue_sweeps off); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -30,12 +33,13 @@
 // The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
 // interval curve): K = 1, the other knobs at their defaults.
 //
-//   report_speed_error [--window-ms 0.2] [--seeds 3] [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|dt[,...]]
+//   report_speed_error [--window-ms 0.2] [--seeds 3]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
-// 3 seeds, 23 settings) takes about 15 minutes on one free core, mostly K = 1 and 2;
+// 3 seeds, 39 settings) takes about 20 minutes on one free core, mostly K = 1 and 2;
 // --window-ms 2 covers the formation and the start of the plateau (ten times longer).
 #include "cpu_time.hpp"
 #include "paper_variant.hpp"
@@ -141,10 +145,10 @@ Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const 
       const auto ref = reference_forces(s.particles, s.domain, ctx);
       std::vector<Vec3> applied;
       if constexpr (Update) {
-        // A NearFieldUpdate: the held forces plus what it added at this step.
+        // A NearFieldUpdate: the held (or extrapolated) forces plus what it added at this step.
         applied = record.force_N;
         const auto added = sim.forces().template get<7>().last_correction_N();
-        for (std::size_t i = 0; i < applied.size(); ++i) applied[i] += added[i];
+        for (std::size_t i = 0; i < applied.size(); ++i) applied[i] = sim.applied_slow_force_N(i) + added[i];
       } else {
         applied = applied_forces(s, record, k);
       }
@@ -171,7 +175,7 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
   if (k.near_field_gap_m > 0.0 && k.near_moment_sweeps >= 0) {
     return run_sim<true>(paper::make_variant(std::move(sum), k, &record,
                                        magnetic::NearFieldUpdate<magnetic::CuboidMagnets, VA>{
-                                           {.reach_gap_m = k.near_field_gap_m, .moment_sweeps = k.near_moment_sweeps},
+                                           {.reach_gap_m = k.near_field_gap_m, .moment_sweeps = k.near_moment_sweeps, .continue_sweeps = k.continue_sweeps},
                                            magnetic::paper_magnets(k.polarization_T)}),
                    record, k, o);
   }
@@ -250,8 +254,35 @@ std::vector<Setting> settings(bool more) {
     k.magnetic_interval = 20;
     k.near_field_gap_m = 10e-6;
     k.near_moment_sweeps = 4;
-    s.push_back({"table_update", "K=20 near-field update 10um 4 sweeps, slab table=" + std::to_string(cells),
+    s.push_back({"table_update", "K=20 near-field update 10um 4 sweeps slab table=" + std::to_string(cells),
                  static_cast<double>(cells), with(slab(cells)), k});
+  }
+  // The update with the slow forces and the rest field extrapolated from the last two solves
+  // (the paper scenes' default since e77c64d: K = 80, 20 um, 2 sweeps).
+  for (const auto& [kk, sweeps, gap] : std::vector<std::tuple<std::uint64_t, int, double>>{
+           {20, 4, 10e-6}, {40, 4, 10e-6}, {80, 4, 10e-6}, {40, 2, 10e-6}, {40, 4, 20e-6}, {80, 2, 20e-6}, {160, 2, 20e-6}, {80, 2, 40e-6}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = gap;
+    k.near_moment_sweeps = sweeps;
+    k.extrapolate = true;
+    s.push_back({"extrapolate", "K=" + std::to_string(kk) + " near-field update " + g(gap * 1e6) + "um " + std::to_string(sweeps) +
+                                    " sweeps extrapolated slab table=32",
+                 static_cast<double>(kk), with(slab(32)), k});
+  }
+  // The sweeps started from the solve's moments every step: the paper scenes' default until
+  // e77c64d (K = 20, held) and their default now.
+  for (const auto& [kk, sweeps, gap, ex] : std::vector<std::tuple<std::uint64_t, int, double, bool>>{
+           {20, 4, 10e-6, false}, {80, 2, 20e-6, true}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = gap;
+    k.near_moment_sweeps = sweeps;
+    k.extrapolate = ex;
+    k.continue_sweeps = false;
+    s.push_back({"restart", "K=" + std::to_string(kk) + " near-field update " + g(gap * 1e6) + "um " + std::to_string(sweeps) +
+                                    " sweeps from the solve's moments" + (ex ? " extrapolated" : "") + " slab table=32",
+                 static_cast<double>(kk), with(slab(32)), k});
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;

@@ -21,7 +21,9 @@
 //                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
 //                   K = 20 steps with magnetic::NearFieldUpdate in between: reach 10 um, 4
 //                   sweeps; 0.33% RMS force error in docs/performance.md)
-//   paper_held      the previous default: K = 10, forces held between solves (2.1%)
+//   paper_k20       the default until the extrapolation: K = 20 with the update, the slow forces
+//                   held between solves (0.33%)
+//   paper_held      the default before: K = 10, forces held between solves (2.1%)
 //   paper_k1        the full paper scene solved every step (K = 1)
 //   paper_update    K = 20 with the update, built as benchmarks/paper_variant.hpp does (the
 //                   speed-error harness's scene; the same physics as `paper`)
@@ -125,7 +127,21 @@ double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interv
     c.magnetic_interval = interval;
     c.near_field_reach_m = 0.0;
     c.near_field_sweeps = 0;
+    c.magnetic_extrapolation = false;
   }
+  c.polarization_T = kPolarization_T;
+  auto sim = paper::make_simulation(paper::Scene::chain_formation, c, fluid::StillFluid{});
+  return time_per_step_us(sim, steps);
+}
+
+/// The paper scenes' default until the extrapolation: K = 20, the update, the forces held.
+double paper_k20_held(std::uint64_t steps, std::uint64_t seed) {
+  Config c;
+  c.seed = seed;
+  c.magnetic_interval = 20;
+  c.near_field_reach_m = 10e-6;
+  c.near_field_sweeps = 4;
+  c.magnetic_extrapolation = false;
   c.polarization_T = kPolarization_T;
   auto sim = paper::make_simulation(paper::Scene::chain_formation, c, fluid::StillFluid{});
   return time_per_step_us(sim, steps);
@@ -168,6 +184,7 @@ int main(int argc, char** argv) {
     }
     if (mode == "paper") us = paper_scene(steps, seed);
     if (mode == "paper_held") us = paper_scene(steps, seed, 10);
+    if (mode == "paper_k20") us = paper_k20_held(steps, seed);
     if (mode == "paper_k1") us = paper_scene(steps, seed, 1);
     if (mode == "paper_update") us = paper_with_update(steps, seed);
     if (mode == "paper_update_table64") us = paper_with_update(steps, seed, 64);
