@@ -145,6 +145,6 @@ void BM_Paper_NearFieldUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(update.near_pairs().size()));
   state.counters["near_pairs"] = static_cast<double>(update.near_pairs().size());
 }
-BENCHMARK(BM_Paper_NearFieldUpdate)->Args({5, 2})->Args({10, 4})->Args({20, 8})->Args({40, 8})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Paper_NearFieldUpdate)->Args({5, 2})->Args({10, 4})->Args({20, 2})->Args({20, 8})->Args({40, 8})->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -9,9 +9,10 @@
 // mutual induced dipoles in the field of the two cuboid magnets (Eqs. 9-11) with the overlap-
 // regularised interaction and the scene's long-range treatment (PaperDipoleSum), solved every
 // Config::magnetic_interval steps; in between, the moments and forces of near pairs follow the
-// motion every step on the held rest of the field (magnetic::NearFieldUpdate, docs/
-// performance.md), and the runaway-overlap detector names the pair and the stiffness that would
-// hold it when Table 1's soft spring gives way.
+// motion every step (magnetic::NearFieldUpdate) on the rest of the field, which with the far
+// forces is extrapolated from the last two solves (docs/performance.md), and the runaway-overlap
+// detector names the pair and the stiffness that would hold it when Table 1's soft spring gives
+// way.
 #include <mrfluid/analysis/clusters.hpp>
 #include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/contact/plane_walls.hpp>
@@ -68,9 +69,11 @@ struct Config {
   /// Multiple time stepping of the magnetics (docs/performance.md, "Speed against error"): a
   /// mutual-dipole solve every `magnetic_interval` steps; in between, the moments and forces of
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
-  /// `near_field_sweeps` Jacobi sweeps, the rest held. K = 20 with a 10 um reach and 4 sweeps has
-  /// 0.33% RMS magnetic force error (K = 10 with held forces: 2.1%) at 0.55-0.7 times its cost.
-  /// near_field_reach_m = near_field_sweeps = 0 holds the forces between solves.
+  /// `near_field_sweeps` Jacobi sweeps (continued from step to step), the rest extrapolated from
+  /// the last two solves. K = 80 with a 20 um reach and 2 sweeps has 0.20% RMS magnetic force
+  /// error in the formation window (K = 20, 10 um, 4 sweeps, held: 0.33%; K = 10 held: 2.1%).
+  /// magnetic_extrapolation = false with near_field_reach_m = near_field_sweeps = 0 holds the
+  /// forces between solves.
   std::uint64_t magnetic_interval = 80;  ///< steps between mutual-dipole solves
   double near_field_reach_m = 20e-6;     ///< surface gap of the pairs updated between solves [m]
   int near_field_sweeps = 2;             ///< Jacobi sweeps of their moments per step, [0, 16]

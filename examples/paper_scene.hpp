@@ -204,6 +204,10 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
                    " (--help lists the flags)"};
   } catch (const CLI::FileError& e) {
     return {2, std::string(name(scene)) + ": error: --scene: " + one_line(e.what())};
+  } catch (const CLI::ConversionError& e) {
+    // The numeric flags' checks refuse text before conversion: what is left is a switch's value.
+    return {2, std::string(name(scene)) + ": error: " + one_line(e.what()) +
+                   " (expected a switch value: true or false, 1 or 0, or none)"};
   } catch (const CLI::ParseError& e) {
     return {2, std::string(name(scene)) + ": error: " + one_line(e.what())};
   }

@@ -82,6 +82,7 @@ TEST_CASE("paper flags: every bad value is exit status 2 with a line naming flag
       {with_output({"--near-field-reach", "1"}), {"--near-field-reach", "1", ">= 0 and <= 0.0001"}},
       {with_output({"--near-field-sweeps", "17"}), {"--near-field-sweeps", "17", ">= 0 and <= 16"}},
       {with_output({"--near-field-sweeps", "2.5"}), {"--near-field-sweeps", "'2.5'", "a whole number >= 0"}},
+      {with_output({"--magnetic-extrapolation=maybe"}), {"--magnetic-extrapolation", "maybe", "true or false"}},
       {with_output({"--contact-stiffness", "-3"}), {"--contact-stiffness", "-3", "> 0"}},
       {with_output({"--contact-stiffness", "NaN"}), {"--contact-stiffness", "'NaN'", "expected a number"}},
       {with_output({"--time-step", "0"}), {"--time-step", "0", "> 0"}},
@@ -118,6 +119,10 @@ TEST_CASE("paper flags: an output path that is a file, and good flags that are t
   CHECK(good.config.seed == 18446744073709551615ULL);
   CHECK(good.config.wall_speed_m_s == -0.05);
   CHECK(good.config.threads == 4);
+  CHECK(good.config.magnetic_extrapolation);  // the default
+  const Outcome held = parse(paper::Scene::chain_formation, {"--output", (dir / "ok").string(), "--no-magnetic-extrapolation"});
+  CHECK(held.status == -1);
+  CHECK_FALSE(held.config.magnetic_extrapolation);
   CHECK(std::filesystem::is_directory(dir / "ok"));
   CHECK(dir.entries().size() == 2);  // a_file and ok; the write probe is gone
   const Outcome help = parse(paper::Scene::chain_formation, {"--help"});
@@ -147,7 +152,7 @@ TEST_CASE("paper scene file: bad values and unknown keys are named; a good file 
   CHECK_FALSE(std::filesystem::exists(out));
   const std::string good = scene_file("good.toml",
                                       "# a scene\npolarization = 0.5\nduration = 2e-3\nseed = 7\n"
-                                      "contact-stiffness = 300\ntime-step = 1e-8\n");
+                                      "contact-stiffness = 300\ntime-step = 1e-8\nmagnetic-extrapolation = false\n");
   const Outcome o = parse(paper::Scene::chain_formation, {"--scene", good, "--output", (dir / "run").string()});
   CHECK(o.status == -1);
   CHECK(o.config.polarization_T == 0.5);
@@ -155,6 +160,7 @@ TEST_CASE("paper scene file: bad values and unknown keys are named; a good file 
   CHECK(o.config.seed == 7);
   CHECK(o.config.contact_stiffness_N_m == 300.0);
   CHECK(o.config.time_step_s == 1e-8);
+  CHECK_FALSE(o.config.magnetic_extrapolation);
   // A flag given on the command line wins over the file.
   CHECK(parse(paper::Scene::chain_formation, {"--scene", good, "--seed", "9", "--output", (dir / "run").string()}).config.seed == 9);
 }

@@ -200,9 +200,12 @@ class NearFieldUpdate {
       }
     }
     // Continued from the last step's moments unless a sweep was refused since the solve (a
-    // diverging block would otherwise grow step after step); one sweep per step cannot tell.
-    const bool carry_on = parameters_.continue_sweeps && parameters_.moment_sweeps >= 2 && !warned_since_solve_;
-    if (!carry_on || updated_.size() != n) updated_ = held_;
+    // diverging block would otherwise grow step after step; one sweep per step cannot tell).
+    // A continued step whose sweeps stop contracting starts again from the solve's moments, and
+    // only a refusal from there is reported.
+    bool continued = parameters_.continue_sweeps && parameters_.moment_sweeps >= 2 && !warned_since_solve_ &&
+                     updated_.size() == n;
+    if (!continued) updated_ = held_;
     field_.resize(n);
     double last_change = std::numeric_limits<double>::infinity();
     for (int sweep = 0; sweep < parameters_.moment_sweeps; ++sweep) {
@@ -223,6 +226,15 @@ class NearFieldUpdate {
       // dipoles in deep overlap): a sweep that changes the moments more than the one before is
       // not taken, and the last contracting iterate stays.
       if (!(change <= last_change)) {
+        if (continued) {
+          // The carried-over moments drifted along a mode the block does not contract: this
+          // step starts again from the solve's moments.
+          continued = false;
+          updated_ = held_;
+          last_change = std::numeric_limits<double>::infinity();
+          sweep = -1;
+          continue;
+        }
         if (!warned_since_solve_) ctx.flag("near-field update: moment sweeps not contracting (near block beyond the Jacobi "
                  "radius); kept the last contracting sweep; sweep",
                  -1, -1, static_cast<double>(sweep + 1));
