@@ -72,10 +72,11 @@
 /// field's gradient, and with 0 sweeps the held forces stay as they are, corrected only for
 /// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2); continue_sweeps.
 /// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
-/// fields per near pair and sweep; O(N) besides. The pair and particle loops run on the OpenMP
-/// threads (core/parallel.hpp): each particle gathers its partners' fields and forces through an
-/// adjacency built at the solve, so every result is written by one iteration and a run does not
-/// depend on the thread count. At each solve: a cell-list search.
+/// fields per near pair and sweep; O(N) besides. From 2048 particles on, the pair and particle
+/// loops run on the OpenMP threads (core/parallel.hpp); below, on one thread (the regions cost
+/// more than they save). Either way each particle gathers its partners' fields and forces
+/// through an adjacency built at the solve, so every result is written by one iteration and a
+/// run does not depend on the thread count. At each solve: a cell-list search.
 
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/domain.hpp"
@@ -471,8 +472,9 @@ class NearFieldUpdate {
   std::vector<Neighbour> adjacency_;
   std::vector<Vec3> pair_force_change_;     ///< per pair, this step [N]
   std::vector<double> pair_energy_change_;  ///< per pair, this step [J]
-  /// Below this many particles the loops run on one thread.
-  static constexpr std::size_t parallel_min_particles = 64;
+  /// Below this many particles the loops run on one thread: at the paper's 362 particles (~6 k
+  /// near pairs) the threaded loops made a two-thread step 4% slower, not faster.
+  static constexpr std::size_t parallel_min_particles = 2048;
   std::vector<double> polarizability_;
   // For the extrapolation of the slow forces (StepContext::slow_extrapolation):
   std::vector<Vec3> solve_position_, solve_applied_field_;  ///< x^0 [m], H_ext(x^0) [A/m]
