@@ -19,14 +19,16 @@
 //                   every step: LAMMPS ewald/dipole or pppm/dipole with kspace_modify slab
 //   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
 //                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
-//                   K = 20 steps with magnetic::NearFieldUpdate in between: reach 10 um, 4
-//                   sweeps; 0.33% RMS force error in docs/performance.md)
+//                   K = 80 steps, the far part extrapolated and magnetic::NearFieldUpdate in
+//                   between: reach 20 um, 2 sweeps; 0.20% RMS force error in
+//                   docs/performance.md)
 //   paper_k20       the default until the extrapolation: K = 20 with the update, the slow forces
 //                   held between solves (0.33%)
 //   paper_held      the default before: K = 10, forces held between solves (2.1%)
 //   paper_k1        the full paper scene solved every step (K = 1)
-//   paper_update    K = 20 with the update, built as benchmarks/paper_variant.hpp does (the
-//                   speed-error harness's scene; the same physics as `paper`)
+//   paper_update    K = 20 with the update (10 um, 4 sweeps, held), built as
+//                   benchmarks/paper_variant.hpp does (the speed-error harness's scene; the
+//                   same physics as `paper_k20`)
 //   paper_update_table64, paper_update_table16   the same with a 64- or 16-cell slab table (the
 //                   paper scenes use 32, the library's default is 64)
 // Prints "<mode> <CPU us per step> <wall us per step>" (the wall clock counts every thread once).

@@ -98,7 +98,7 @@ for r in "${rows[@]}"; do
   ratio=$(awk -v a="$pus" -v b="$mus" 'BEGIN{printf "%.2f", a / b}')
   printf "| %s | %s | %s | %s | %s | %s | %s |\n" "$scene" "$peer" "$pus" "$mode" "$mus" "$ratio" "$err"
 done
-printf "| paper (full model) | - | - | paper (K = 20, near-field update) | %s | - | - |\n" "$paper"
+printf "| paper (full model) | - | - | paper (K = 80, extrapolated, near-field update) | %s | - | - |\n" "$paper"
 printf "| paper (full model) | - | - | paper_k1 (K = 1) | %s | - | - |\n" "$paper1"
 if [ -n "$points" ]; then
   echo "peer,s_per_simulated_ms,rms_force_error" > "$points"
