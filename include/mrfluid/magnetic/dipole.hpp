@@ -52,7 +52,7 @@ struct DipoleCoupling {
     return isotropic_per_m3 * Mat3::Identity() + axial_per_m3 * (n * n.transpose());
   }
   /// Force on i [N] from j at distance r [m] along n = n_ij, at fixed moments.
-  [[nodiscard]] Vec3 force_on_i(const Vec3& n, double distance_m, const Vec3& m_i,
+  [[nodiscard, gnu::always_inline]] Vec3 force_on_i(const Vec3& n, double distance_m, const Vec3& m_i,
                                 const Vec3& m_j) const noexcept {
     const double mi_n = m_i.dot(n);
     const double mj_n = m_j.dot(n);
@@ -80,10 +80,15 @@ concept DipoleKernel = requires(const K& k, double r, double a_i, double a_j) {
 struct PointDipole {
   [[nodiscard]] DipoleCoupling coupling(double distance_m, double /*radius_i_m*/,
                                         double /*radius_j_m*/) const noexcept {
+    constexpr double inv_4pi = 1.0 / (4.0 * constants::pi);
     const double inv_r = 1.0 / distance_m;
-    const double c3 = inv_r * inv_r * inv_r / (4.0 * constants::pi);
+    const double c3 = inv_r * inv_r * inv_r * inv_4pi;
     const double c4 = c3 * inv_r;
     return DipoleCoupling{-c3, 3.0 * c3, 3.0 * c4, -9.0 * c4};
+  }
+  /// The point dipole at every distance (near_block.hpp).
+  [[nodiscard]] static constexpr double point_dipole_beyond_m(double /*radius_i_m*/, double /*radius_j_m*/) noexcept {
+    return 0.0;
   }
 };
 

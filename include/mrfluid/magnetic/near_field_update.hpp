@@ -89,6 +89,7 @@
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/field_source.hpp"
 #include "mrfluid/magnetic/linear_magnetization.hpp"
+#include "mrfluid/magnetic/near_block.hpp"
 #include "mrfluid/magnetic/volume_averaged_dipole.hpp"
 #include "mrfluid/neighbour/cell_list.hpp"
 
@@ -171,19 +172,9 @@ class NearFieldUpdate {
       return;
     }
     const auto x = particles.position();
-    const auto a = particles.radius();
-    const std::size_t pairs = pairs_.size();
     const int threads = parallel::threads_for(n, parallel_min_particles);
-    static_cast<void>(threads);  // used only by the pragmas
     // Each near pair's kernel at its current separation, once per step.
-    now_.resize(pairs);
-    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const NearFieldPair& p = pairs_[k];
-      const Vec3 d = domain.minimum_image(x[p.j] - x[p.i]);
-      const double r = d.norm();
-      now_[k] = r > 0.0 ? PairNow{kernel_.coupling(r, a[p.i], a[p.j]), d / r, r} : PairNow{};
-    }
+    block_.couple(x, particles.radius(), domain, kernel_, threads);
     // The rest of the field, moved along the applied field's gradient.
     rebase_wrapped(x, domain);
     moved_field_.resize(n);
@@ -210,17 +201,8 @@ class NearFieldUpdate {
     field_.resize(n);
     double last_change = std::numeric_limits<double>::infinity();
     for (int sweep = 0; sweep < parameters_.moment_sweeps; ++sweep) {
-      // Each particle gathers its near partners' fields (the adjacency of the solve), so the
-      // particles split over the threads with nothing shared.
-      MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
-      for (Index i = 0; i < n; ++i) {
-        Vec3 field = moved_field_[i];
-        for (std::size_t e = adjacency_offset_[i]; e < adjacency_offset_[i + 1]; ++e) {
-          const Neighbour& nb = adjacency_[e];
-          field += now_[nb.pair].coupling.field(now_[nb.pair].unit, updated_[nb.other]);
-        }
-        field_[i] = polarizability_[i] * field;  // the next iterate, kept until the sweep is accepted
-      }
+      // The next iterate into field_, kept until the sweep is accepted (near_block.hpp).
+      block_.sweep(moved_field_, polarizability_, updated_, field_, threads);
       double change = 0.0;
       for (Index i = 0; i < n; ++i) change += (field_[i] - updated_[i]).squaredNorm();
       // Jacobi on the near block diverges where alpha T has an eigenvalue beyond +-1 (point
@@ -245,40 +227,12 @@ class NearFieldUpdate {
       last_change = change;
       std::swap(updated_, field_);
     }
-    // Each pair's force change and energy once, then gathered per particle.
-    pair_force_change_.resize(pairs);
-    pair_energy_change_.resize(pairs);
-    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const NearFieldPair& p = pairs_[k];
-      const PairNow& now = now_[k];
-      if (!(now.distance_m > 0.0)) {
-        pair_force_change_[k].setZero();
-        pair_energy_change_[k] = 0.0;
-        continue;
-      }
-      pair_force_change_[k] =
-          now.coupling.force_on_i(now.unit, now.distance_m, updated_[p.i], updated_[p.j]) - p.solve_force_on_i_N;
-      pair_energy_change_[k] = now.coupling.energy(now.unit, held_[p.i], held_[p.j]) - p.solve_energy_J;
-    }
-    MRFLUID_OMP(parallel for num_threads(threads) schedule(static))
+    // Each pair's force change into correction_, then the applied field's on each moment.
+    out.stored_energy_J = block_.add_force_changes(updated_, held_, correction_, threads);
     for (Index i = 0; i < n; ++i) {
-      Vec3 df = correction_[i];
-      for (std::size_t e = adjacency_offset_[i]; e < adjacency_offset_[i + 1]; ++e) {
-        const Neighbour& nb = adjacency_[e];
-        if (nb.first) {
-          df += pair_force_change_[nb.pair];
-        } else {
-          df -= pair_force_change_[nb.pair];
-        }
-      }
-      df += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
-      correction_[i] = df;
-      out.force_N[i] += df;
+      correction_[i] += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
+      out.force_N[i] += correction_[i];
     }
-    double energy_J = 0.0;
-    for (const double e : pair_energy_change_) energy_J += e;
-    out.stored_energy_J = energy_J;
   }
 
   /// The forces this policy added at the last evaluation [N] (zero on a solve step).
@@ -321,7 +275,7 @@ class NearFieldUpdate {
     in.read(solve_gradient_);
     in.read(ids_);
     idle_ = nothing_to_update();
-    build_adjacency(ids_.size());
+    set_block();
   }
 
  private:
@@ -370,27 +324,19 @@ class NearFieldUpdate {
       rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
       rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
     }
-    build_adjacency(n);
+    set_block();
     has_rates_ = previous;
     if (previous) record_changes(particles, domain);
   }
 
-  /// Each particle's near pairs (pair index, partner, whether it is the pair's i), in pair order.
-  void build_adjacency(Index n) {
-    adjacency_offset_.assign(n + 1, 0);
-    for (const NearFieldPair& p : pairs_) {
-      ++adjacency_offset_[p.i + 1];
-      ++adjacency_offset_[p.j + 1];
-    }
-    for (Index i = 0; i < n; ++i) adjacency_offset_[i + 1] += adjacency_offset_[i];
-    adjacency_.resize(2 * pairs_.size());
-    std::vector<std::size_t>& fill = adjacency_fill_;
-    fill.assign(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
+  /// The near pairs' ends, solve forces and energies for the per-step loops (near_block.hpp).
+  void set_block() {
+    block_pairs_.resize(pairs_.size());
     for (std::size_t k = 0; k < pairs_.size(); ++k) {
       const NearFieldPair& p = pairs_[k];
-      adjacency_[fill[p.i]++] = Neighbour{static_cast<std::uint32_t>(k), p.j, true};
-      adjacency_[fill[p.j]++] = Neighbour{static_cast<std::uint32_t>(k), p.i, false};
+      block_pairs_[k] = {p.i, p.j, p.solve_force_on_i_N, p.solve_energy_J};
     }
+    block_.set_pairs(block_pairs_, ids_.size());
   }
 
   /// The changes since the solve before, for the same near pairs: each pair's force, each
@@ -446,13 +392,6 @@ class NearFieldUpdate {
     }
   }
 
-  /// A near pair's kernel at the current step.
-  struct PairNow {
-    DipoleCoupling coupling;
-    Vec3 unit = Vec3::UnitX();  ///< n_ij
-    double distance_m = 0.0;    ///< |r_ij| [m]; 0: coincident centres, skipped
-  };
-
   Parameters parameters_;
   Sources sources_;
   [[no_unique_address]] Kernel kernel_{};
@@ -461,20 +400,14 @@ class NearFieldUpdate {
   std::vector<Vec3> held_, base_position_, rest_field_, moved_field_, updated_, field_, correction_;
   std::vector<Mat3> applied_gradient_;  ///< grad H_ext at the base position [A/m^2]
   std::vector<Mat3> solve_gradient_;    ///< grad H_ext at the solve's position [A/m^2]
-  std::vector<PairNow> now_;
-  /// A particle's near pair: its index in pairs_, the partner, and whether the particle is its i.
-  struct Neighbour {
-    std::uint32_t pair = 0;
-    std::uint32_t other = 0;
-    bool first = true;
-  };
-  std::vector<std::size_t> adjacency_offset_, adjacency_fill_;  ///< CSR offsets into adjacency_
-  std::vector<Neighbour> adjacency_;
-  std::vector<Vec3> pair_force_change_;     ///< per pair, this step [N]
-  std::vector<double> pair_energy_change_;  ///< per pair, this step [J]
+  /// The per-step pair loops: by pairs on one thread below 2048 particles, else gathered per
+  /// particle on the threads (near_block.hpp).
+  detail::NearBlock<Kernel> block_;
+  std::vector<detail::NearPairAtSolve> block_pairs_;  ///< scratch for set_block
   /// Below this many particles the loops run on one thread: at the paper's 362 particles (~6 k
-  /// near pairs) the threaded loops made a two-thread step 4% slower, not faster.
-  static constexpr std::size_t parallel_min_particles = 2048;
+  /// near pairs) the threaded loops made a two-thread step 4% slower, not faster, on the
+  /// reference machine, whose second core ran at 55-90% of the first's speed (docs/parallel.md).
+  static constexpr std::size_t parallel_min_particles = detail::NearBlock<Kernel>::default_gather_min_particles;
   std::vector<double> polarizability_;
   // For the extrapolation of the slow forces (StepContext::slow_extrapolation):
   std::vector<Vec3> solve_position_, solve_applied_field_;  ///< x^0 [m], H_ext(x^0) [A/m]

@@ -70,6 +70,10 @@ struct VolumeAveragedDipole {
     return DipoleCoupling{inv_4pi * iso, inv_4pi * axial, inv_4pi * iso_slope,
                           inv_4pi * axial_slope};
   }
+  /// The point dipole once the spheres no longer overlap, d >= a_i + a_j (near_block.hpp).
+  [[nodiscard]] static constexpr double point_dipole_beyond_m(double radius_i_m, double radius_j_m) noexcept {
+    return radius_i_m + radius_j_m;
+  }
 };
 
 static_assert(DipoleKernel<VolumeAveragedDipole>);
