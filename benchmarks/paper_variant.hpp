@@ -54,6 +54,7 @@ struct Knobs {
   int near_moment_sweeps = -1;
   bool extrapolate = false;  ///< SimulationOptions::extrapolate_slow_forces
   bool continue_sweeps = true;  ///< NearFieldUpdateParameters::continue_sweeps
+  double near_moment_gap_m = -1.0;  ///< NearFieldUpdateParameters::moment_reach_gap_m (< 0: the whole reach)
 };
 
 /// `Extra...`: more policies after the paper's (a NearFieldCorrection or NearFieldUpdate), the paper's indices kept.

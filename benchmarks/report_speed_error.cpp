@@ -11,7 +11,8 @@
 // update (magnetic/near_field_update.hpp: the near block's moments too); K with the update and
 // the slow forces extrapolated from the last two solves (SimulationOptions::
 // extrapolate_slow_forces), 32-cell table; the same with the sweeps restarted from the solve's
-// moments every step (continue_sweeps off); dt.
+// moments every step (continue_sweeps off); the update's sweeps within a shorter moment reach
+// than its forces (NearFieldUpdateParameters::moment_reach_gap_m); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -34,7 +35,7 @@
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
-//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|dt[,...]]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
@@ -175,7 +176,10 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
   if (k.near_field_gap_m > 0.0 && k.near_moment_sweeps >= 0) {
     return run_sim<true>(paper::make_variant(std::move(sum), k, &record,
                                        magnetic::NearFieldUpdate<magnetic::CuboidMagnets, VA>{
-                                           {.reach_gap_m = k.near_field_gap_m, .moment_sweeps = k.near_moment_sweeps, .continue_sweeps = k.continue_sweeps},
+                                           {.reach_gap_m = k.near_field_gap_m,
+                                            .moment_sweeps = k.near_moment_sweeps,
+                                            .continue_sweeps = k.continue_sweeps,
+                                            .moment_reach_gap_m = k.near_moment_gap_m},
                                            magnetic::paper_magnets(k.polarization_T)}),
                    record, k, o);
   }
@@ -283,6 +287,19 @@ std::vector<Setting> settings(bool more) {
     s.push_back({"restart", "K=" + std::to_string(kk) + " near-field update " + g(gap * 1e6) + "um " + std::to_string(sweeps) +
                                     " sweeps from the solve's moments" + (ex ? " extrapolated" : "") + " slab table=32",
                  static_cast<double>(kk), with(slab(32)), k});
+  }
+  // The sweeps over the pairs within a shorter moment reach, the forces over the whole reach.
+  for (const auto& [gap, moment_gap] : std::vector<std::pair<double, double>>{
+           {20e-6, 5e-6}, {20e-6, 10e-6}, {40e-6, 10e-6}, {40e-6, 20e-6}}) {
+    Knobs k = d;
+    k.magnetic_interval = 80;
+    k.near_field_gap_m = gap;
+    k.near_moment_sweeps = 2;
+    k.near_moment_gap_m = moment_gap;
+    k.extrapolate = true;
+    s.push_back({"moment_reach", "K=80 near-field update " + g(gap * 1e6) + "um 2 sweeps within " + g(moment_gap * 1e6) +
+                                     "um extrapolated slab table=32",
+                 moment_gap, with(slab(32)), k});
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;

@@ -177,6 +177,63 @@ TEST_CASE("near-field update: a short reach, sweeps against the held forces and 
   CHECK(converged_block < two_sweeps);
 }
 
+TEST_CASE("near-field update: a shorter moment reach converges to its own reduced system") {
+  // Every pair in reach for the forces, only those within 0.2 a of surface gap at the solve (the
+  // chain's three contacts-to-be) in the sweeps: the others' fields on the moments stay at the
+  // solve's. 16 sweeps converge the block to the linear system
+  //   m_i / alpha_i - sum_{j close} T(r_ij) m_j = m^0_i / alpha_i - sum_{j close} T(r^0_ij) m^0_j
+  //                                               + G (x_i - x^0_i),
+  // solved here by Gauss elimination with the point-dipole tensor (no pair overlaps).
+  const Particles before = configuration(false), after = configuration(true);
+  const Index n = before.size();
+  const double moment_reach = 0.35 * kA;
+  const Applied a = applied({.reach_gap_m = 1.0, .moment_sweeps = 16, .moment_reach_gap_m = moment_reach});
+  auto close = [&](Index i, Index j) {
+    return (before.position()[j] - before.position()[i]).norm() - 2 * kA < moment_reach;
+  };
+  std::vector<std::vector<double>> matrix(3 * n, std::vector<double>(3 * n, 0.0));
+  std::vector<double> rhs(3 * n, 0.0);
+  const Mat3 gradient = LinearField{}.grad_H(Vec3::Zero());
+  int close_pairs = 0;
+  for (Index i = 0; i < n; ++i) {
+    const double alpha_i = sphere_polarizability_m3(kA, 3000.0);
+    Vec3 b = a.held_moment[i] / alpha_i + gradient * (after.position()[i] - before.position()[i]);
+    for (int q = 0; q < 3; ++q) matrix[3 * i + q][3 * i + q] = 1.0 / alpha_i;
+    for (Index j = 0; j < n; ++j) {
+      if (j == i || !close(i, j)) continue;
+      close_pairs += i < j;
+      b -= field_of(before.position()[i] - before.position()[j], a.held_moment[j]);
+      for (int c = 0; c < 3; ++c) {
+        const Vec3 column = field_of(after.position()[i] - after.position()[j], Vec3::Unit(c));
+        for (int q = 0; q < 3; ++q) matrix[3 * i + q][3 * j + c] -= column[q];
+      }
+    }
+    for (int q = 0; q < 3; ++q) rhs[3 * i + q] = b[q];
+  }
+  REQUIRE(close_pairs == 3);
+  const std::vector<double> solution = gauss_solve(matrix, rhs);
+  std::vector<Vec3> reduced(n);
+  for (Index i = 0; i < n; ++i) reduced[i] = Vec3(solution[3 * i], solution[3 * i + 1], solution[3 * i + 2]);
+  // 16 Jacobi sweeps at ~0.35 contraction each leave ~5e-8 (the full block above: 2e-7).
+  CHECK(relative_rms(a.moment, reduced) < 1e-6);
+  // Against the full system (every pair in the sweeps) the moments differ by much more.
+  CHECK(relative_rms(applied({.reach_gap_m = 1.0, .moment_sweeps = 16}).moment, reduced) > 1e-4);
+
+  // The forces follow every pair: better than a reach of the close pairs alone, short of the
+  // full update; a moment reach beyond every gap is the full update bit for bit.
+  Solve solve = converged();
+  const Evaluation exact = evaluate(solve, after);
+  const double split = relative_rms(a.force, exact.force);
+  const double short_reach = relative_rms(applied({.reach_gap_m = moment_reach, .moment_sweeps = 16}).force, exact.force);
+  const double full = relative_rms(applied({.reach_gap_m = 1.0, .moment_sweeps = 16}).force, exact.force);
+  MESSAGE("force error: reach 0.35 a " << short_reach << ", moment reach 0.35 a " << split << ", full " << full);
+  CHECK(split < short_reach);
+  CHECK(full < split);
+  const Applied all = applied({.reach_gap_m = 1.0, .moment_sweeps = 16, .moment_reach_gap_m = 1.0});
+  const Applied full_update = applied({.reach_gap_m = 1.0, .moment_sweeps = 16});
+  for (Index i = 0; i < n; ++i) CHECK(all.force[i] == full_update.force[i]);
+}
+
 TEST_CASE("near-field update: continued sweeps converge the near block over the steps") {
   // Every pair in reach, the moved configuration held for 8 steps at 2 sweeps each: continued
   // from step to step the sweeps reach the mutual solve, as 16 sweeps in one step do; started
@@ -273,14 +330,16 @@ TEST_CASE("near-field update: a checkpoint taken after a solve continues bit for
   Solve solve = converged();
   const Evaluation held = evaluate(solve, before);
   std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
-  Update original({.reach_gap_m = 0.7 * kA, .moment_sweeps = 3}, LinearField{});
+  // A moment reach shorter than the reach: the split of the pairs is in the checkpoint too.
+  const NearFieldUpdateParameters parameters{.reach_gap_m = 0.7 * kA, .moment_sweeps = 3, .moment_reach_gap_m = 0.35 * kA};
+  Update original(parameters, LinearField{});
   FlagBuffer flags;
   std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
   FieldOutput out{f, t, m, 0.0};
   original.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
   OutArchive archive;
   original.save(archive);
-  Update restored({.reach_gap_m = 0.7 * kA, .moment_sweeps = 3}, LinearField{});
+  Update restored(parameters, LinearField{});
   InArchive in(archive.bytes());
   restored.load(in);
   CHECK(in.at_end());
@@ -372,4 +431,8 @@ TEST_CASE("near-field update: parameters are checked") {
                        doctest::Contains(">= 0"), InvalidArgument);
   CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_sweeps = 17}, LinearField{}),
                        doctest::Contains("[0, 16]"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_reach_gap_m = 2e-6}, LinearField{}),
+                       doctest::Contains("NearFieldUpdateParameters::moment_reach_gap_m"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_reach_gap_m = std::nan("")}, LinearField{}),
+                       doctest::Contains("[0, reach_gap_m = 1e-06]"), InvalidArgument);
 }

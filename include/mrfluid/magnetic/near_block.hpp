@@ -36,7 +36,9 @@
 #include <cmath>
 #include <concepts>
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -64,9 +66,11 @@ class NearBlock {
   explicit NearBlock(std::size_t gather_min_particles = default_gather_min_particles)
       : gather_min_particles_(gather_min_particles) {}
 
-  /// The pairs of a solve (or of a loaded checkpoint) among `n` particles.
-  void set_pairs(std::span<const NearPairAtSolve> pairs, Index n) {
+  /// The pairs of a solve (or of a loaded checkpoint) among `n` particles; the first
+  /// `sweep_pairs` of them (all by default) enter the sweeps.
+  void set_pairs(std::span<const NearPairAtSolve> pairs, Index n, std::size_t sweep_pairs = std::numeric_limits<std::size_t>::max()) {
     pairs_.assign(pairs.begin(), pairs.end());
+    sweep_pairs_ = std::min(sweep_pairs, pairs_.size());
     beyond_.clear();  // set at the next `couple`, which has the radii
     n_ = n;
     gather_ = n >= gather_min_particles_;
@@ -136,13 +140,13 @@ class NearBlock {
   }
 
   /// One Jacobi sweep: next_i = alpha_i (base_i + sum_{j near i} T_ij m_j) [A m^2], with
-  /// `base` [A/m] and the polarizabilities `alpha` [m^3].
+  /// `base` [A/m] and the polarizabilities `alpha` [m^3], over the pairs of the sweeps.
   void sweep(std::span<const Vec3> base, std::span<const double> alpha, std::span<const Vec3> m,
              std::span<Vec3> next, int threads) const {
     const Index n = n_;
     if (!gather_) {
       for (Index i = 0; i < n; ++i) next[i] = base[i];
-      for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      for (std::size_t k = 0; k < sweep_pairs_; ++k) {
         const NearPairAtSolve& p = pairs_[k];
         const auto e = static_cast<Eigen::Index>(k);
         const DipoleCoupling c = coupling(e);
@@ -159,6 +163,7 @@ class NearBlock {
       Vec3 field = base[i];
       for (std::size_t e = adjacency_offset_[i]; e < adjacency_offset_[i + 1]; ++e) {
         const Neighbour& nb = adjacency_[e];
+        if (nb.pair >= sweep_pairs_) break;  // in pair order: the rest are beyond the sweeps
         field += coupling(nb.pair).field(unit(nb.pair), m[nb.other]);
       }
       next[i] = alpha[i] * field;
@@ -258,6 +263,7 @@ class NearBlock {
 
   std::size_t gather_min_particles_;
   Index n_ = 0;
+  std::size_t sweep_pairs_ = 0;  ///< the first this many pairs enter the sweeps
   bool gather_ = false;
   std::vector<NearPairAtSolve> pairs_;
   std::vector<double> beyond_;  ///< per pair: the kernel is the point dipole from here on [m]

@@ -111,9 +111,18 @@ struct NearFieldUpdateParameters {
   /// Each step's sweeps start from the last step's moments (true; with at least 2 sweeps and
   /// none refused since the solve) or from the solve's (false).
   bool continue_sweeps = true;
+  /// Surface gap [m] within which a near pair also enters the sweeps, in [0, reach_gap_m]; < 0
+  /// (the default): all of them. Pairs beyond it keep their field on each other's moments at
+  /// the solve's, while their forces follow the updated moments and separations.
+  double moment_reach_gap_m = -1.0;
 
   void validate() const {
     require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
+    if (std::isnan(moment_reach_gap_m) || moment_reach_gap_m > reach_gap_m) {
+      throw InvalidArgument("NearFieldUpdateParameters::moment_reach_gap_m", mrfluid::detail::format_value(moment_reach_gap_m),
+                            "a surface gap [m] in [0, reach_gap_m = " + mrfluid::detail::format_value(reach_gap_m) +
+                                "], or < 0 for all near pairs");
+    }
     if (moment_sweeps < 0 || moment_sweeps > 16) {
       throw InvalidArgument("NearFieldUpdateParameters::moment_sweeps", std::to_string(moment_sweeps),
                             "an integer in [0, 16]");
@@ -245,6 +254,7 @@ class NearFieldUpdate {
   /// Checkpoint: what the last solve left (so that a restarted run repeats bit for bit).
   void save(OutArchive& out) const {
     out.write(pairs_);
+    out.write(sweep_pairs_);
     out.write(solve_position_);
     out.write(solve_applied_field_);
     out.write(rest_field_change_);
@@ -261,6 +271,7 @@ class NearFieldUpdate {
   }
   void load(InArchive& in) {
     in.read(pairs_);
+    in.read(sweep_pairs_);
     in.read(solve_position_);
     in.read(solve_applied_field_);
     in.read(rest_field_change_);
@@ -313,16 +324,23 @@ class NearFieldUpdate {
     idle_ = nothing_to_update();
     const bool search = n >= 2 && parameters_.reach_gap_m > 0.0 && !idle_;
     if (search) search_.update(particles, domain, parameters_.reach_gap_m);
-    for (const neighbour::Pair& pair : search ? search_.pairs() : std::span<const neighbour::Pair>{}) {
-      const Vec3 d = domain.minimum_image(x[pair.j] - x[pair.i]);
-      const double r = d.norm();
-      if (!(r > 0.0)) continue;
-      const DipoleCoupling c = kernel_.coupling(r, a[pair.i], a[pair.j]);
-      const Vec3 unit = d / r;
-      pairs_.push_back({pair.i, pair.j, d, c.force_on_i(unit, r, held_[pair.i], held_[pair.j]),
-                        Vec3::Zero(), c.energy(unit, held_[pair.i], held_[pair.j])});
-      rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
-      rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
+    // The pairs that enter the sweeps first (moment_reach_gap_m), then the others.
+    const double moment_reach = parameters_.moment_reach_gap_m < 0.0 ? parameters_.reach_gap_m
+                                                                      : parameters_.moment_reach_gap_m;
+    for (const bool sweeps : {true, false}) {
+      for (const neighbour::Pair& pair : search ? search_.pairs() : std::span<const neighbour::Pair>{}) {
+        const Vec3 d = domain.minimum_image(x[pair.j] - x[pair.i]);
+        const double r = d.norm();
+        if (!(r > 0.0) || (r - a[pair.i] - a[pair.j] < moment_reach) != sweeps) continue;
+        const DipoleCoupling c = kernel_.coupling(r, a[pair.i], a[pair.j]);
+        const Vec3 unit = d / r;
+        pairs_.push_back({pair.i, pair.j, d, c.force_on_i(unit, r, held_[pair.i], held_[pair.j]),
+                          Vec3::Zero(), c.energy(unit, held_[pair.i], held_[pair.j])});
+        if (!sweeps) continue;
+        rest_field_[pair.i] -= c.field(unit, held_[pair.j]);
+        rest_field_[pair.j] -= c.field(unit, held_[pair.i]);
+      }
+      if (sweeps) sweep_pairs_ = pairs_.size();
     }
     set_block();
     has_rates_ = previous;
@@ -336,7 +354,7 @@ class NearFieldUpdate {
       const NearFieldPair& p = pairs_[k];
       block_pairs_[k] = {p.i, p.j, p.solve_force_on_i_N, p.solve_energy_J};
     }
-    block_.set_pairs(block_pairs_, ids_.size());
+    block_.set_pairs(block_pairs_, ids_.size(), sweep_pairs_);
   }
 
   /// The changes since the solve before, for the same near pairs: each pair's force, each
@@ -354,14 +372,17 @@ class NearFieldUpdate {
       followed_force_change_[i] =
           constants::mu0 * (solve_gradient_[i] * held_[i] - previous_gradient_[i] * previous_moment_[i]);
     }
-    for (NearFieldPair& p : pairs_) {
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      NearFieldPair& p = pairs_[k];
       const Vec3 d = domain.minimum_image(previous_position_[p.j] - previous_position_[p.i]);
       const double r = d.norm();
       if (!(r > 0.0)) continue;
       const DipoleCoupling c = kernel_.coupling(r, a[p.i], a[p.j]);
       const Vec3 unit = d / r;
-      rest_field_change_[p.i] += c.field(unit, previous_moment_[p.j]);
-      rest_field_change_[p.j] += c.field(unit, previous_moment_[p.i]);
+      if (k < sweep_pairs_) {  // H_rest leaves out the pairs of the sweeps (record)
+        rest_field_change_[p.i] += c.field(unit, previous_moment_[p.j]);
+        rest_field_change_[p.j] += c.field(unit, previous_moment_[p.i]);
+      }
       p.force_change_on_i_N = p.solve_force_on_i_N - c.force_on_i(unit, r, previous_moment_[p.i], previous_moment_[p.j]);
       followed_force_change_[p.i] += p.force_change_on_i_N;
       followed_force_change_[p.j] -= p.force_change_on_i_N;
@@ -396,7 +417,8 @@ class NearFieldUpdate {
   Sources sources_;
   [[no_unique_address]] Kernel kernel_{};
   neighbour::CellList search_;
-  std::vector<NearFieldPair> pairs_;
+  std::vector<NearFieldPair> pairs_;  ///< the pairs of the sweeps first (sweep_pairs_ of them)
+  std::size_t sweep_pairs_ = 0;
   std::vector<Vec3> held_, base_position_, rest_field_, moved_field_, updated_, field_, correction_;
   std::vector<Mat3> applied_gradient_;  ///< grad H_ext at the base position [A/m^2]
   std::vector<Mat3> solve_gradient_;    ///< grad H_ext at the solve's position [A/m^2]
