@@ -29,7 +29,7 @@ def main():
     ref = [r for r in data if r["knob"] == "reference"]
     default = [r for r in data if r["knob"] == "default"]
     markers = {"tolerance": "o", "periodic": "s", "interval": "^", "near": "v", "moments": "P", "table_update": "X",
-               "extrapolate": "h", "restart": "d", "dt": "D"}
+               "extrapolate": "h", "restart": "d", "moment_reach": "*", "dt": "D"}
     for knob, marker in markers.items():
         pts = [r for r in data if r["knob"] == knob]
         if not pts:
@@ -43,14 +43,15 @@ def main():
         pts.sort(key=lambda r: float(r["s_per_simulated_ms"]))
         x = [float(r["s_per_simulated_ms"]) for r in pts]
         y = [max(float(r["rms_force_error"]), floor) for r in pts]
-        scattered = knob in ("periodic", "extrapolate", "restart")  # settings of several knobs: points, named
+        scattered = knob in ("periodic", "extrapolate", "restart", "moment_reach")  # several knobs: points, named
         ax.plot(x, y, marker=marker, label=knob, linestyle="none" if scattered else "-")
         for r, xi, yi in zip(pts, x, y):
             if knob == "periodic":
                 ax.annotate(r["setting"].replace(" ", "\n", 1), (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
             elif scattered:
                 name = r["setting"].replace(" near-field update", "").replace(" extrapolated", "").replace(" slab table=32", "")
-                ax.annotate(name.replace("from the solve's moments", "restarted"), (xi, yi), fontsize=6, xytext=(3, 3),
+                name = name.replace("from the solve's moments", "restarted").replace("sweeps within", "sw. in")
+                ax.annotate(name, (xi, yi), fontsize=6, xytext=(3, 3),
                             textcoords="offset points")
     for r in default:
         ax.plot(float(r["s_per_simulated_ms"]), max(float(r["rms_force_error"]), floor), "k*", markersize=14,

@@ -70,13 +70,15 @@
 ///
 /// Parameters: reach_gap_m >= 0 [m] (0: no near pairs; the moments then follow only the applied
 /// field's gradient, and with 0 sweeps the held forces stay as they are, corrected only for
-/// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2); continue_sweeps.
+/// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2); continue_sweeps;
+/// moment_reach_gap_m in [0, reach_gap_m], or < 0 (the default) for the whole reach: only the
+/// near pairs within it enter the sweeps (the others' fields on the moments stay at the
+/// solve's, in H_rest), while every near pair's force follows.
 /// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
-/// fields per near pair and sweep; O(N) besides. From 2048 particles on, the pair and particle
-/// loops run on the OpenMP threads (core/parallel.hpp); below, on one thread (the regions cost
-/// more than they save). Either way each particle gathers its partners' fields and forces
-/// through an adjacency built at the solve, so every result is written by one iteration and a
-/// run does not depend on the thread count. At each solve: a cell-list search.
+/// fields per pair of the sweeps and sweep; O(N) besides. The loops are in near_block.hpp: by
+/// pairs on one thread below 2048 particles, gathered per particle on the OpenMP threads from
+/// 2048 on (core/parallel.hpp); the choice depends on the particle count only, so a run does not
+/// depend on the thread count. At each solve: a cell-list search.
 
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/domain.hpp"
