@@ -199,34 +199,50 @@ class DragKick {
       rotation_.inertia[i] = moment_of_inertia[i];
     }
     if constexpr (WithDrag) {
-      if (!read_drag(translation_, drag, begin, end, [](const LinearDrag& d) { return d.translational_kg_s; })) {
-        translation_changed = 1.0;
+      // One pass over the drag: the gammas read and compared, and the drives set with the gains
+      // as they are (right unless a gamma or an inertia changed, when they are redone below).
+      double changed[2] = {0.0, 0.0};
+      read_drag_and_drive(drag, begin, end, changed);
+      if (translation_changed != 0.0 || changed[0] != 0.0) {
+        set_gains<WithDrag>(translation_, h, begin, end);
+        set_drive(translation_, drag, begin, end, [](const LinearDrag& d) -> const Vec3& { return d.fluid_velocity_m_s; });
       }
-      if (!read_drag(rotation_, drag, begin, end, [](const LinearDrag& d) { return d.rotational_kg_m2_s; })) {
-        rotation_changed = 1.0;
+      if (rotation_changed != 0.0 || changed[1] != 0.0) {
+        set_gains<WithDrag>(rotation_, h, begin, end);
+        set_drive(rotation_, drag, begin, end,
+                  [](const LinearDrag& d) -> const Vec3& { return d.fluid_angular_velocity_rad_s; });
       }
-    }
-    if (translation_changed != 0.0) set_gains<WithDrag>(translation_, h, begin, end);
-    if (rotation_changed != 0.0) set_gains<WithDrag>(rotation_, h, begin, end);
-    if constexpr (WithDrag) {
-      set_drive(translation_, drag, begin, end, [](const LinearDrag& d) -> const Vec3& { return d.fluid_velocity_m_s; });
-      set_drive(rotation_, drag, begin, end,
-                [](const LinearDrag& d) -> const Vec3& { return d.fluid_angular_velocity_rad_s; });
+    } else {
+      if (translation_changed != 0.0) set_gains<WithDrag>(translation_, h, begin, end);
+      if (rotation_changed != 0.0) set_gains<WithDrag>(rotation_, h, begin, end);
     }
   }
 
-  /// Stores gamma = coefficient(drag[i]); true when every one is what was stored before.
-  template <class Coefficient>
-  static bool read_drag(Coefficients& c, std::span<const LinearDrag> drag, Index begin, Index end,
-                        Coefficient coefficient) noexcept {
-    double* MRFLUID_RESTRICT gamma = c.drag.data();
-    double changed = 0.0;
+  /// Both degrees of freedom in one pass over the drag: gamma stored (changed[0], changed[1] set
+  /// to 1 where one differs from what was stored) and drive = gain gamma u with the stored gains.
+  void read_drag_and_drive(std::span<const LinearDrag> drag, Index begin, Index end, double changed[2]) noexcept {
+    double* MRFLUID_RESTRICT gamma_t = translation_.drag.data();
+    double* MRFLUID_RESTRICT gamma_r = rotation_.drag.data();
+    double* MRFLUID_RESTRICT drive_t = translation_.drive.data();
+    double* MRFLUID_RESTRICT drive_r = rotation_.drive.data();
+    const double* MRFLUID_RESTRICT gain_t = translation_.gain.data();
+    const double* MRFLUID_RESTRICT gain_r = rotation_.gain.data();
+    double changed_t = 0.0, changed_r = 0.0;
     for (Index i = begin; i < end; ++i) {
-      const double now = coefficient(drag[i]);
-      changed = std::equal_to<>{}(now, gamma[i]) ? changed : 1.0;
-      gamma[i] = now;
+      const LinearDrag& d = drag[i];
+      changed_t = std::equal_to<>{}(d.translational_kg_s, gamma_t[i]) ? changed_t : 1.0;
+      changed_r = std::equal_to<>{}(d.rotational_kg_m2_s, gamma_r[i]) ? changed_r : 1.0;
+      gamma_t[i] = d.translational_kg_s;
+      gamma_r[i] = d.rotational_kg_m2_s;
+      const double g_t = gain_t[i] * d.translational_kg_s;
+      const double g_r = gain_r[i] * d.rotational_kg_m2_s;
+      for (int q = 0; q < 3; ++q) {
+        drive_t[3 * i + q] = g_t * d.fluid_velocity_m_s[q];
+        drive_r[3 * i + q] = g_r * d.fluid_angular_velocity_rad_s[q];
+      }
     }
-    return changed == 0.0;
+    changed[0] = changed_t;
+    changed[1] = changed_r;
   }
 
   /// decay and gain from the stored gamma and m_eff; phi from the series, then by expm1 for
