@@ -236,10 +236,12 @@ class DragKick {
       gamma_r[i] = d.rotational_kg_m2_s;
       const double g_t = gain_t[i] * d.translational_kg_s;
       const double g_r = gain_r[i] * d.rotational_kg_m2_s;
-      for (int q = 0; q < 3; ++q) {
-        drive_t[3 * i + q] = g_t * d.fluid_velocity_m_s[q];
-        drive_r[3 * i + q] = g_r * d.fluid_angular_velocity_rad_s[q];
-      }
+      drive_t[3 * i] = g_t * d.fluid_velocity_m_s[0];
+      drive_t[3 * i + 1] = g_t * d.fluid_velocity_m_s[1];
+      drive_t[3 * i + 2] = g_t * d.fluid_velocity_m_s[2];
+      drive_r[3 * i] = g_r * d.fluid_angular_velocity_rad_s[0];
+      drive_r[3 * i + 1] = g_r * d.fluid_angular_velocity_rad_s[1];
+      drive_r[3 * i + 2] = g_r * d.fluid_angular_velocity_rad_s[2];
     }
     changed[0] = changed_t;
     changed[1] = changed_r;
