@@ -20,6 +20,8 @@
 /// - The number of cells is capped (at most max(64, 4 N)): in a dilute or huge box the cells are
 ///   enlarged instead of allocating a grid far larger than the particle count.
 /// - Deterministic: pairs come out in cell order, then storage order, with i < j.
+/// - The stencil (each cell's distinct neighbour cells of higher index) is a flat list kept
+///   while the grid and the periodicity stay the same; a rebuild then only bins and walks it.
 ///
 /// `update` rebuilds on every call and returns true; `invalidate` has nothing to do. For a list
 /// reused over many steps, wrap it in VerletList (verlet_list.hpp).
@@ -95,39 +97,69 @@ class CellList {
       const int axis = static_cast<int>(k);
       edge_[k] = d.length()[axis] / static_cast<double>(counts_[k]);
       inverse_edge_[k] = static_cast<double>(counts_[k]) / d.length()[axis];
-      // The distinct neighbour coordinates of every coordinate c along this axis, ascending.
-      const std::size_t n = counts_[k];
-      auto& near = near_[k];
-      auto& near_count = near_count_[k];
-      near.assign(3 * n, 0);
-      near_count.assign(n, 0);
-      for (std::size_t c = 0; c < n; ++c) {
-        std::array<std::size_t, 3> found{};
-        std::size_t m = 0;
-        for (int offset = -1; offset <= 1; ++offset) {
-          const auto shifted = static_cast<std::int64_t>(c) + offset;
-          std::int64_t target = shifted;
-          if (d.periodic(axis)) {
-            const auto period = static_cast<std::int64_t>(n);
-            target = ((shifted % period) + period) % period;
-          } else if (shifted < 0 || shifted >= static_cast<std::int64_t>(n)) {
-            continue;
-          }
-          const auto t = static_cast<std::size_t>(target);
-          if (std::find(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(m), t) ==
-              found.begin() + static_cast<std::ptrdiff_t>(m)) {
-            found[m++] = t;
-          }
-        }
-        for (std::size_t pass = 0; pass + 1 < m; ++pass) {  // sort (at most three entries)
-          for (std::size_t q = 0; q + 1 < m; ++q) {
-            if (found[q] > found[q + 1]) std::swap(found[q], found[q + 1]);
-          }
-        }
-        for (std::size_t q = 0; q < m; ++q) near[3 * c + q] = found[q];
-        near_count[c] = static_cast<std::uint8_t>(m);
+    }
+    if (counts_ != stencil_counts_ || d.periodicity() != stencil_periodicity_) build_stencil(d);
+  }
+
+  /// The distinct neighbour coordinates of coordinate c along axis k, ascending; returns how
+  /// many (at most three; fewer on a bounded face or with one or two periodic cells).
+  std::size_t near_coordinates(const Domain& d, std::size_t k, std::size_t c,
+                               std::array<std::size_t, 3>& found) const {
+    const std::size_t n = counts_[k];
+    std::size_t m = 0;
+    for (int offset = -1; offset <= 1; ++offset) {
+      const auto shifted = static_cast<std::int64_t>(c) + offset;
+      std::int64_t target = shifted;
+      if (d.periodic(static_cast<int>(k))) {
+        const auto period = static_cast<std::int64_t>(n);
+        target = ((shifted % period) + period) % period;
+      } else if (shifted < 0 || shifted >= static_cast<std::int64_t>(n)) {
+        continue;
+      }
+      const auto t = static_cast<std::size_t>(target);
+      if (std::find(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(m), t) ==
+          found.begin() + static_cast<std::ptrdiff_t>(m)) {
+        found[m++] = t;
       }
     }
+    for (std::size_t pass = 0; pass + 1 < m; ++pass) {  // sort (at most three entries)
+      for (std::size_t q = 0; q + 1 < m; ++q) {
+        if (found[q] > found[q + 1]) std::swap(found[q], found[q + 1]);
+      }
+    }
+    return m;
+  }
+
+  /// For every cell a, its distinct neighbour cells b > a (each unordered pair of cells once,
+  /// from the lower), ascending, as one flat list: kept until the grid or the periodicity
+  /// changes, so that a rebuild walks a list instead of three nested stencil loops.
+  void build_stencil(const Domain& d) {
+    const std::size_t nx = counts_[0], ny = counts_[1], nz = counts_[2];
+    upper_start_.assign(1, 0);
+    upper_cells_.clear();
+    std::array<std::array<std::size_t, 3>, 3> near{};
+    std::array<std::size_t, 3> near_count{};
+    for (std::size_t cz = 0; cz < nz; ++cz) {
+      near_count[2] = near_coordinates(d, 2, cz, near[2]);
+      for (std::size_t cy = 0; cy < ny; ++cy) {
+        near_count[1] = near_coordinates(d, 1, cy, near[1]);
+        for (std::size_t cx = 0; cx < nx; ++cx) {
+          near_count[0] = near_coordinates(d, 0, cx, near[0]);
+          const std::size_t a = cx + nx * (cy + ny * cz);
+          for (std::size_t qz = 0; qz < near_count[2]; ++qz) {
+            for (std::size_t qy = 0; qy < near_count[1]; ++qy) {
+              for (std::size_t qx = 0; qx < near_count[0]; ++qx) {
+                const std::size_t b = near[0][qx] + nx * (near[1][qy] + ny * near[2][qz]);
+                if (b > a) upper_cells_.push_back(static_cast<std::uint32_t>(b));
+              }
+            }
+          }
+          upper_start_.push_back(static_cast<std::uint32_t>(upper_cells_.size()));
+        }
+      }
+    }
+    stencil_counts_ = counts_;
+    stencil_periodicity_ = d.periodicity();
   }
 
   /// The cell coordinate of a position component along axis k.
@@ -185,36 +217,20 @@ class CellList {
   }
 
   void visit(const Domain& d, double gap_m) {
-    const std::size_t nx = counts_[0];
-    const std::size_t ny = counts_[1];
-    const std::size_t nz = counts_[2];
-    for (std::size_t cz = 0; cz < nz; ++cz) {
-      for (std::size_t cy = 0; cy < ny; ++cy) {
-        for (std::size_t cx = 0; cx < nx; ++cx) {
-          const std::size_t a = cx + nx * (cy + ny * cz);
-          const std::uint32_t a_begin = cell_start_[a];
-          const std::uint32_t a_end = cell_start_[a + 1];
-          if (a_begin == a_end) continue;
-          for (std::size_t qz = 0; qz < near_count_[2][cz]; ++qz) {
-            const std::size_t bz = near_[2][3 * cz + qz];
-            for (std::size_t qy = 0; qy < near_count_[1][cy]; ++qy) {
-              const std::size_t by = near_[1][3 * cy + qy];
-              for (std::size_t qx = 0; qx < near_count_[0][cx]; ++qx) {
-                const std::size_t b = near_[0][3 * cx + qx] + nx * (by + ny * bz);
-                if (b < a) continue;  // each unordered pair of cells once, from the lower
-                const std::uint32_t b_end = cell_start_[b + 1];
-                if (b == a) {
-                  for (std::uint32_t s = a_begin; s < a_end; ++s) {
-                    for (std::uint32_t t = s + 1; t < a_end; ++t) test(d, gap_m, s, t);
-                  }
-                } else {
-                  for (std::uint32_t s = a_begin; s < a_end; ++s) {
-                    for (std::uint32_t t = cell_start_[b]; t < b_end; ++t) test(d, gap_m, s, t);
-                  }
-                }
-              }
-            }
-          }
+    const std::size_t cells = counts_[0] * counts_[1] * counts_[2];
+    for (std::size_t a = 0; a < cells; ++a) {
+      const std::uint32_t a_begin = cell_start_[a];
+      const std::uint32_t a_end = cell_start_[a + 1];
+      if (a_begin == a_end) continue;
+      for (std::uint32_t s = a_begin; s < a_end; ++s) {
+        for (std::uint32_t t = s + 1; t < a_end; ++t) test(d, gap_m, s, t);
+      }
+      for (std::uint32_t q = upper_start_[a]; q < upper_start_[a + 1]; ++q) {
+        const std::uint32_t b = upper_cells_[q];
+        const std::uint32_t b_begin = cell_start_[b];
+        const std::uint32_t b_end = cell_start_[b + 1];
+        for (std::uint32_t s = a_begin; s < a_end; ++s) {
+          for (std::uint32_t t = b_begin; t < b_end; ++t) test(d, gap_m, s, t);
         }
       }
     }
@@ -224,8 +240,10 @@ class CellList {
   std::array<std::size_t, 3> counts_{1, 1, 1};
   std::array<double, 3> edge_{};
   std::array<double, 3> inverse_edge_{};
-  std::array<std::vector<std::size_t>, 3> near_;         ///< 3 slots per coordinate
-  std::array<std::vector<std::uint8_t>, 3> near_count_;  ///< used slots per coordinate
+  std::vector<std::uint32_t> upper_start_;  ///< cell a's neighbours b > a: upper_cells_[start[a], start[a+1])
+  std::vector<std::uint32_t> upper_cells_;
+  std::array<std::size_t, 3> stencil_counts_{0, 0, 0};  ///< the grid upper_* were built for
+  std::array<bool, 3> stencil_periodicity_{};
   std::vector<std::size_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;  ///< first slot of each cell; size cells + 1
   std::vector<std::uint32_t> fill_;
