@@ -133,6 +133,38 @@ TEST_CASE("rotational drag relaxes the spin exactly towards T / gamma_rot") {
         relative(torque / gamma_rot * (1.0 - std::exp(-sim.time_s() / tau)), 1e-12));
 }
 
+TEST_CASE("the drag work tally can be turned off: the same trajectory, the ledger's drag work unknown (NaN)") {
+  // A damped oscillator, m_eff = 1.5 kg, k = 1 N/m, gamma = 0.05 kg/s (tau = m_eff / gamma =
+  // 30 s, about five periods): tallied, the ledger closes with the drag work; untallied, the run
+  // is the same and drag_work_J is NaN, so that total_J() cannot pass for closed.
+  Particles p;
+  p.add({.position_m = Vec3(0.01, 0, 0), .velocity_m_s = Vec3(0, 0.02, 0), .radius_m = 1e-3, .mass_kg = 1.0});
+  using Physics = Forces<Spring, Drag, AddedMass>;
+  using Sim = Simulation<VelocityVerlet, neighbour::AllPairs, Physics>;
+  const Physics physics{Spring{1.0}, Drag{0.05, 1e-3}, AddedMass{0.5}};
+  Sim tallied{p, open_box, physics, {.time_step_s = 1e-3}};
+  Sim untallied{p, open_box, physics, {.time_step_s = 1e-3, .tally_drag_work = false}};
+  const double initial_J = tallied.energy().total_J();
+  tallied.run(20000);
+  untallied.run(20000);
+  for (int k = 0; k < 3; ++k) {
+    CHECK(untallied.particles().position()[0][k] == tallied.particles().position()[0][k]);
+    CHECK(untallied.particles().velocity()[0][k] == tallied.particles().velocity()[0][k]);
+  }
+  // Over t = 20 s the drag took about 1 - e^{-t/tau} ~ half of the energy; its tally closes the
+  // ledger to the integrator's error (omega dt ~ 1e-3).
+  CHECK(tallied.energy().drag_work_J < -0.4 * initial_J);
+  CHECK(std::abs(tallied.energy().total_J() - initial_J) < 1e-6 * initial_J);
+  CHECK(std::isnan(untallied.energy().drag_work_J));
+  CHECK(std::isnan(untallied.energy().total_J()));
+  // A force set without drag has no drag work to tally: zero either way, not unknown.
+  using Undamped = Forces<Spring>;
+  Simulation<VelocityVerlet, neighbour::AllPairs, Undamped> free{
+      p, open_box, Undamped{Spring{1.0}}, {.time_step_s = 1e-3, .tally_drag_work = false}};
+  free.run(10);
+  CHECK(free.energy().drag_work_J == 0.0);
+}
+
 TEST_CASE("velocity Verlet is second order on a harmonic oscillator and conserves its energy") {
   const double mass = 1.0, k = 1.0;
   // Measured at a quarter period, where x passes through zero and the phase error shows linearly

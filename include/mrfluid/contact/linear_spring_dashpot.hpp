@@ -46,8 +46,10 @@ class LinearSpringDashpot {
   }
 
   /// Force on i, torques on i and j, spring energy and this step's dissipation for one pair.
-  [[nodiscard]] PairResult pair_force(const PairKinematics& k, pair_state_type& history,
-                                      const StepContext& ctx) const noexcept {
+  /// Always inlined into the pair loop: returned through memory, its result stalled the loop's
+  /// reads of it (11% of a sheared contact step).
+  [[nodiscard, gnu::always_inline]] PairResult pair_force(const PairKinematics& k, pair_state_type& history,
+                                                          const StepContext& ctx) const noexcept {
     if (!(k.overlap_m > 0.0) && !history.touching) return {};
     const ContactInput input{k.normal,
                              k.overlap_m,

@@ -4,8 +4,9 @@
 /// inside the bounded extent after a drift, every force, torque and velocity finite after an
 /// evaluation. A failure throws a SimulationError that names the step, the particle (its id) and
 /// the cause; a run never goes on with NaN. The forces' check screens first (`all_finite`,
-/// vectorized) and searches particle by particle only when that fails; the positions' check is
-/// one predictable branch per particle and axis (a screen there measured slower).
+/// vectorized) and searches particle by particle only when that fails; the positions are
+/// screened by the drift itself, in its own loop (Simulation::drift), which calls
+/// check_positions only when the screen fails (a separate screening pass measured slower).
 
 #include "mrfluid/core/diagnostics.hpp"
 #include "mrfluid/core/domain.hpp"

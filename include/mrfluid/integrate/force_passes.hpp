@@ -110,8 +110,12 @@ class ForcePasses {
                     return p.body_force(particles, i, local);
                   }
                 }();
-                f[i] += b.force_N;
-                t[i] += b.torque_Nm;
+                // By component: `b` comes from memory written a component at a time, and a
+                // vector load of it waited on the stores (store forwarding; ~5% of a step).
+                for (int k = 0; k < 3; ++k) {
+                  f[i][k] += b.force_N[k];
+                  t[i][k] += b.torque_Nm[k];
+                }
                 sums.stored_J += b.stored_energy_J;
                 sums.dissipated_J += b.dissipated_energy_J;
                 sums.boundary_work_J += b.boundary_work_J;

@@ -76,11 +76,12 @@ class DragKick {
 
   /// Advances velocities and spins over h [s] with the particles' forces and torques, the added
   /// mass (empty: none) in the inertia and, when WithDrag, the linear drag integrated exactly.
-  /// Returns the drag's work [J]. Per particle, so split over the threads in static blocks
-  /// (from `min_parallel_items` particles up); the work is summed per block, the blocks in order.
+  /// Returns the drag's work [J] when `tally_work`, else 0 (the tally is more than half of the
+  /// kick's arithmetic). Per particle, so split over the threads in static blocks (from
+  /// `min_parallel_items` particles up); the work is summed per block, the blocks in order.
   template <bool WithDrag>
   double kick(Particles& particles, std::span<const LinearDrag> drag, std::span<const double> added_mass,
-              double h, std::size_t min_parallel_items) {
+              double h, std::size_t min_parallel_items, bool tally_work = true) {
     static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as flat arrays of doubles");
     const Index n = particles.size();
     // The inputs are re-read after every evaluation; the gains recomputed only where they
@@ -103,6 +104,11 @@ class DragKick {
     const double work = parallel::for_blocks(n, threads, partial_, [&](Index begin, Index end, int) {
       if (reread || recompute) refresh_range<WithDrag>(particles, drag, added_mass, h, begin, end, recompute);
       if constexpr (WithDrag) {
+        if (!tally_work) {
+          advance_untallied(translation_, v, f, begin, end);
+          advance_untallied(rotation_, w, t, begin, end);
+          return 0.0;
+        }
         return advance(translation_, v, f, h, begin, end) + advance(rotation_, w, t, h, begin, end);
       } else {
         advance_free(translation_, v, f, begin, end);
@@ -162,6 +168,19 @@ class DragKick {
     }
     for (; i < end; ++i) partial[0] += particle(i);
     return 0.5 * ((partial[0] + partial[1]) + (partial[2] + partial[3]));
+  }
+
+  /// v' = decay v + gain F + drive over particles [begin, end), the drag's work not tallied.
+  static void advance_untallied(const Coefficients& c, double* MRFLUID_RESTRICT v, const double* MRFLUID_RESTRICT f,
+                                Index begin, Index end) noexcept {
+    const double* MRFLUID_RESTRICT decay = c.decay.data();
+    const double* MRFLUID_RESTRICT gain = c.gain.data();
+    const double* MRFLUID_RESTRICT drive = c.drive.data();
+    for (Index i = begin; i < end; ++i) {
+      v[3 * i] = decay[i] * v[3 * i] + gain[i] * f[3 * i] + drive[3 * i];
+      v[3 * i + 1] = decay[i] * v[3 * i + 1] + gain[i] * f[3 * i + 1] + drive[3 * i + 1];
+      v[3 * i + 2] = decay[i] * v[3 * i + 2] + gain[i] * f[3 * i + 2] + drive[3 * i + 2];
+    }
   }
 
   /// Without drag: v' = v + (h / m_eff) F.

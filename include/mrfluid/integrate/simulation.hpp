@@ -63,6 +63,12 @@ struct SimulationOptions {
   /// last two evaluations instead of holding them (integrate/slow_field_hold.hpp). Fast policies
   /// that correct part of the slow forces read the fraction from StepContext::slow_extrapolation.
   bool extrapolate_slow_forces = false;
+  /// Tally the linear drag's work in the energy ledger at every kick (EnergyLedger::drag_work_J).
+  /// The tally is more than half of a kick's arithmetic, ~15% of a contact-only step
+  /// (docs/performance.md); a run that does not read the ledger's drag work may turn it off. The
+  /// trajectory is the same either way; off, energy() reports drag_work_J as NaN (unknown) in a
+  /// force set with drag, so that total_J() cannot pass for closed.
+  bool tally_drag_work = true;
   WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
 };
 
@@ -133,6 +139,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   /// The energy ledger now (kinetic energy measured on call).
   [[nodiscard]] const EnergyLedger& energy() const noexcept {
     measure_kinetic_energy(particles_, ledger_);
+    if (ForceSet::any_linear_drag && !options_.tally_drag_work) {
+      ledger_.drag_work_J = std::numeric_limits<double>::quiet_NaN();
+    }
     if constexpr (ForceSet::any_added_mass) {
       // the kick integrates (m + m_added) dv/dt, so that is the kinetic energy its work goes to
       double added = 0.0;
@@ -222,7 +231,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   /// a = gamma h / m. Without drag phi = 1, the plain Verlet kick.
   void kick(double h) {
     ledger_.drag_work_J += kick_.kick<ForceSet::any_linear_drag>(
-        particles_, drag_, added_mass_, h, detail::ForcePasses<Policies...>::min_parallel_items);
+        particles_, drag_, added_mass_, h, detail::ForcePasses<Policies...>::min_parallel_items,
+        options_.tally_drag_work);
   }
 
   /// Moves positions by h [s] at the current velocities and wraps them into the box. A particle
@@ -231,12 +241,17 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     auto x = particles_.position();
     const auto v = std::as_const(particles_).velocity();
     auto image = particles_.image();
+    // The divergence check screens in the same pass (one flag, no branch per particle) and
+    // searches for the culprit only when the screen fails (divergence.hpp).
+    bool sound = true;
     for (Index i = 0; i < particles_.size(); ++i) {
       x[i] += h * v[i];
       domain_.wrap(x[i], image[i]);
+      const bool inside = is_finite(x[i]) && domain_.inside_bounded_extent(x[i]);
+      sound = sound && inside;
     }
     time_s_ += h;
-    detail::check_positions(particles_, domain_, step_ + 1, time_s_);
+    if (!sound) detail::check_positions(particles_, domain_, step_ + 1, time_s_);
   }
 
   /// Evaluates every policy at the current positions (velocities as they are now).
