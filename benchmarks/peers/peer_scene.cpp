@@ -13,6 +13,9 @@
 //   contacts_still  linear spring-dashpot with history, friction 0.5, z walls, Stokes drag
 //   contacts_shear  the same with the upper wall at 0.1 m/s along x and the drag relative to the
 //                   Couette flow
+//   contacts_still_untallied, contacts_shear_untallied   the same runs without the energy
+//                   ledger's drag-work tally (SimulationOptions::tally_drag_work = false: the
+//                   same trajectory; the peers keep no energy ledger)
 //   dipoles_cutoff  contacts_still + fixed induced point dipoles (no mutual solve), pairs within
 //                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
 //   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
@@ -105,12 +108,14 @@ double time_per_step_us(Sim& sim, std::uint64_t steps) {
 }
 
 template <class Flow, class... Extra>
-double contacts(std::uint64_t steps, std::uint64_t seed, const Flow& flow, const Vec3& upper_wall, Extra... extra) {
+double contacts(std::uint64_t steps, std::uint64_t seed, bool tally_drag_work, const Flow& flow, const Vec3& upper_wall,
+                Extra... extra) {
   using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::StokesDrag<Flow>, Extra...>;
   Physics physics{contact::LinearSpringDashpot{table1_law()}, contact::PlaneWalls{table1_law(), kBox, Vec3::Zero(), upper_wall},
                   fluid::StokesDrag<Flow>{kOil, flow}, std::move(extra)...};
   Simulation<VelocityVerlet, neighbour::VerletList<>, Physics> sim{
-      paper::paper_particles(kBox, seed), kBox, std::move(physics), {.time_step_s = Config{}.time_step_s},
+      paper::paper_particles(kBox, seed), kBox, std::move(physics),
+      {.time_step_s = Config{}.time_step_s, .tally_drag_work = tally_drag_work},
       neighbour::VerletList<>{kSkin_m}};
   return time_per_step_us(sim, steps);
 }
@@ -175,14 +180,17 @@ int main(int argc, char** argv) {
     const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
     const fluid::CouetteFlow couette{{.wall_speed_m_s = 0.1, .z_lower_m = 0.0, .z_upper_m = Config::cell_m}};
     double us = -1;
-    if (mode == "contacts_still") us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero());
-    if (mode == "contacts_shear") us = contacts(steps, seed, couette, Vec3(0.1, 0, 0));
+    if (mode == "contacts_still") us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero());
+    if (mode == "contacts_shear") us = contacts(steps, seed, true, couette, Vec3(0.1, 0, 0));
+    if (mode == "contacts_still_untallied") us = contacts(steps, seed, false, fluid::StillFluid{}, Vec3::Zero());
+    if (mode == "contacts_shear_untallied") us = contacts(steps, seed, false, couette, Vec3(0.1, 0, 0));
     if (mode == "dipoles_cutoff") {
-      us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero(),
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(),
                     fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
     }
     if (mode == "dipoles_slab") {
-      us = contacts(steps, seed, fluid::StillFluid{}, Vec3::Zero(), fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(),
+                    fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
     }
     if (mode == "paper") us = paper_scene(steps, seed);
     if (mode == "paper_held") us = paper_scene(steps, seed, 10);

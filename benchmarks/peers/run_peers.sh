@@ -71,8 +71,17 @@ warmup=$((steps / 10))
 for shear in 0 1; do
   scene=$([ $shear = 0 ] && echo contacts_still || echo contacts_shear)
   us=$(ours_us "$scene")
-  have lmp && row "$scene" "LAMMPS gran/hooke/history" "$(lammps_contacts $shear)" "$scene" "$us" "-"
-  have liggghts && row "$scene" "LIGGGHTS hooke/stiffness" "$(liggghts_contacts $shear)" "$scene" "$us" "-"
+  lean=$(ours_us "${scene}_untallied")
+  if have lmp; then
+    lammps=$(lammps_contacts $shear)
+    row "$scene" "LAMMPS gran/hooke/history" "$lammps" "$scene" "$us" "-"
+    row "$scene" "LAMMPS gran/hooke/history" "$lammps" "${scene}_untallied" "$lean" "-"
+  fi
+  if have liggghts; then
+    liggghts=$(liggghts_contacts $shear)
+    row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "$scene" "$us" "-"
+    row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "${scene}_untallied" "$lean" "-"
+  fi
 done
 steps=$dipole_steps
 warmup=$((steps / 10))
