@@ -30,9 +30,14 @@ namespace mrfluid::contact {
 
 /// Per particle: the contact with each wall (index PlaneWalls::lower, PlaneWalls::upper).
 struct WallContacts {
-  std::array<ContactHistory, 2> history{};
   std::array<Vec3, 2> force_N{Vec3::Zero(),
                               Vec3::Zero()};  ///< force of each wall on the particle [N]
+  /// Whether wall w's contact must be evaluated again even without overlap: it touched at the
+  /// last evaluation (a release to book) or left a force to clear. It repeats what history and
+  /// force_N say, beside force_N, so that the test for a particle away from both walls reads
+  /// one cache line and writes none.
+  std::array<bool, 2> engaged{false, false};
+  std::array<ContactHistory, 2> history{};
 };
 
 class PlaneWalls {
@@ -91,16 +96,18 @@ class PlaneWalls {
     BodyResult result;
     const double z = particles.position()[i][axis::z];
     const double radius = particles.radius()[i];
+    const std::array<double, 2> overlap{radius - (z - walls_[lower].z_m), radius - (walls_[upper].z_m - z)};
+    // Most particles are away from both walls: this test is all they cost. The contact itself
+    // is out of line and returns its result by value, so that this function inlines into the
+    // body pass and `result` stays in registers (passing it by reference put it in memory,
+    // and the pass's vector loads of it stalled on the scalar stores).
+    if (!(overlap[lower] > 0.0) && !(overlap[upper] > 0.0) && !state.engaged[lower] && !state.engaged[upper]) {
+      return result;
+    }
     for (std::size_t w = 0; w < 2; ++w) {
-      const double gap_m = w == lower ? z - walls_[w].z_m : walls_[w].z_m - z;
-      const double overlap = radius - gap_m;
       state.force_N[w].setZero();
-      // Most particles are away from both walls: this test is all they cost. The contact itself
-      // is out of line and returns its result by value, so that this function inlines into the
-      // body pass and `result` stays in registers (passing it by reference put it in memory,
-      // and the pass's vector loads of it stalled on the scalar stores).
-      if (!(overlap > 0.0) && !state.history[w].touching) continue;
-      const BodyResult c = contact(particles, i, w, overlap, state, ctx);
+      if (!(overlap[w] > 0.0) && !state.engaged[w]) continue;
+      const BodyResult c = contact(particles, i, w, overlap[w], state, ctx);
       result.force_N += c.force_N;
       result.torque_Nm += c.torque_Nm;
       result.stored_energy_J += c.stored_energy_J;
@@ -162,6 +169,7 @@ class PlaneWalls {
           particles.id()[i], -1, overlap, Severity::error);
     }
     state.force_N[w] = o.force_i_N;
+    state.engaged[w] = state.history[w].touching || o.force_i_N != Vec3::Zero();
     return BodyResult{o.force_i_N, o.torque_i_Nm, o.stored_energy_J, o.dissipated_energy_J,
                       ctx.dt_s * o.work_force_N.dot(walls_[w].velocity_m_s)};
   }
