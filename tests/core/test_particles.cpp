@@ -28,6 +28,7 @@ TEST_CASE("polydisperse particles keep their own radii; ids are permanent across
   CHECK(p.id()[0] == 3);
   CHECK(p.radius()[0] == 4.0);
   CHECK(p.position()[3][0] == 2.0);
+  CHECK(p.max_radius() == 4.0);  // kept, not rescanned: reordering changes no radius
   const std::vector<Index> not_a_permutation{0, 0, 1, 2};
   CHECK_THROWS_AS(p.reorder(not_a_permutation), InvalidArgument);
 }
@@ -68,6 +69,7 @@ TEST_CASE("checkpoint round trip is bit-identical") {
   CHECK(q.position()[0] == p.position()[0]);
   CHECK(q.velocity()[0] == p.velocity()[0]);
   CHECK(q.mass()[0] == p.mass()[0]);
+  CHECK(q.max_radius() == 0.5);  // derived from the radii read back
   CHECK(q.add({.position_m = Vec3::Zero(), .radius_m = 1, .density_kg_m3 = 1}) == 1);
   CHECK(q.id()[1] == 1);
 }

@@ -63,6 +63,7 @@ class Particles {
     torque_.push_back(Vec3::Zero());
     magnetic_moment_.push_back(Vec3::Zero());
     radius_.push_back(spec.radius_m);
+    max_radius_m_ = std::max(max_radius_m_, spec.radius_m);
     mass_.push_back(mass);
     inertia_.push_back(0.4 * mass * spec.radius_m * spec.radius_m);  // solid sphere, 2/5 m r^2
     relative_permeability_.push_back(spec.relative_permeability);
@@ -97,10 +98,10 @@ class Particles {
   }
   [[nodiscard]] std::span<const ParticleId> id() const noexcept { return id_; }
 
-  /// The largest radius [m] (0 when empty); neighbour cells are sized from it.
-  [[nodiscard]] double max_radius() const noexcept {
-    return radius_.empty() ? 0.0 : *std::max_element(radius_.begin(), radius_.end());
-  }
+  /// The largest radius [m] (0 when empty); neighbour cells are sized from it. Kept as the
+  /// particles are added (radii change no other way), since the force passes ask for it every
+  /// step and a scan of the radii was ~5% of a contact-only step.
+  [[nodiscard]] double max_radius() const noexcept { return max_radius_m_; }
 
   /// Unwrapped (continuous) position of particle i [m].
   [[nodiscard]] Vec3 unwrapped_position(Index i, const Domain& domain) const noexcept {
@@ -178,6 +179,7 @@ class Particles {
     in.read(torque_); in.read(magnetic_moment_); in.read(radius_); in.read(mass_);
     in.read(inertia_); in.read(relative_permeability_); in.read(id_); in.read(image_);
     in.read(next_id_);
+    max_radius_m_ = radius_.empty() ? 0.0 : *std::max_element(radius_.begin(), radius_.end());
   }
 
  private:
@@ -186,6 +188,7 @@ class Particles {
   std::vector<ParticleId> id_;
   std::vector<ImageCount> image_;
   ParticleId next_id_ = 0;
+  double max_radius_m_ = 0.0;  ///< the largest of radius_ [m] (derived, not saved)
 };
 
 }  // namespace mrfluid
