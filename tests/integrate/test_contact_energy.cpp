@@ -101,11 +101,13 @@ TEST_CASE(
     if (dt == 1e-7) CHECK(worst < 5e-4);
     previous = worst;
   }
-  // Nothing is dissipated in a frictionless elastic contact: the ledger shows the integration error.
+  // Nothing is dissipated in a frictionless elastic contact: the ledger shows the integration
+  // error. Zero to rounding (exactly 0 without FMA contraction; an -march=native build leaves
+  // ~1e-31 J of 1e-14 J).
   PairSim sim{oblique_pair(radius, radius, 1e-7, 0.4), open_box,
               Forces{contact::LinearSpringDashpot{law}}, SimulationOptions{.time_step_s = 1e-7}};
   run_until_apart(sim, 1e-7);
-  CHECK(sim.energy().dissipated_J == 0.0);
+  CHECK(std::abs(sim.energy().dissipated_J) <= 1e-14 * kinetic_in);
   MESSAGE("frictionless elastic head-on impact (k = 3 N/m, 10 um spheres, v = 0.1 m/s, kinetic "
           << kinetic_in << " J), worst over onset phases:\n"
           << table);

@@ -17,6 +17,8 @@
 #include "mrfluid/core/diagnostics.hpp"
 #include "mrfluid/core/interaction.hpp"
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cstddef>
 #include <vector>
@@ -91,7 +93,9 @@ struct Range {
 
 /// One buffer of `size` values per thread, for scatter sums (forces of pairs) that are reduced
 /// afterwards in thread order, so that the total does not depend on which thread ran first.
-/// Thread 0 may write straight into the destination instead (see `reduce_into`).
+/// Thread 0 may write straight into the destination instead (see `reduce_into`). The storage is
+/// aligned for Eigen's widest packets: Eigen products over a buffer peel to alignment at run
+/// time, so with AVX a buffer at a varying address would sum in a varying order.
 template <class T>
 class ThreadBuffers {
  public:
@@ -116,7 +120,7 @@ class ThreadBuffers {
   }
 
  private:
-  std::vector<T> data_;
+  std::vector<T, Eigen::aligned_allocator<T>> data_;
   std::size_t size_ = 0;
   int threads_ = 1;
 };

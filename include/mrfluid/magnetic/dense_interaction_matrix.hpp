@@ -94,7 +94,8 @@ class DenseInteractionMatrix {
  private:
   Eigen::MatrixXd g_;
   std::vector<Index> order_;
-  mutable std::vector<Vec3> sorted_moments_;
+  /// Aligned for Eigen's widest packets, so that the products sum in one order (parallel.hpp).
+  mutable std::vector<Vec3, Eigen::aligned_allocator<Vec3>> sorted_moments_;
   mutable std::vector<Vec3> last_moments_, last_field_;  ///< the kept product
   mutable bool product_kept_ = false;
   mutable parallel::ThreadBuffers<Vec3> field_buffers_;
