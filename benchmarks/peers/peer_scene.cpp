@@ -16,6 +16,10 @@
 //   contacts_still_untallied, contacts_shear_untallied   the same runs without the energy
 //                   ledger's drag-work tally (SimulationOptions::tally_drag_work = false: the
 //                   same trajectory; the peers keep no energy ledger)
+//   contacts_shear_streaming, contacts_shear_streaming_untallied   contacts_shear with the
+//                   Verlet list measuring displacements against the Couette flow
+//                   (VerletList::set_streaming_velocity_gradient: the same trajectory, fewer
+//                   rebuilds; the peers rebuild on the plain half-skin rule)
 //   dipoles_cutoff  contacts_still + fixed induced point dipoles (no mutual solve), pairs within
 //                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
 //   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
@@ -107,16 +111,19 @@ double time_per_step_us(Sim& sim, std::uint64_t steps) {
          static_cast<double>(steps);
 }
 
+/// The contact scenes; `streaming` [1/s]: the velocity gradient the Verlet list measures
+/// displacements against (zero: the plain half-skin rule).
 template <class Flow, class... Extra>
 double contacts(std::uint64_t steps, std::uint64_t seed, bool tally_drag_work, const Flow& flow, const Vec3& upper_wall,
-                Extra... extra) {
+                const Mat3& streaming, Extra... extra) {
   using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid::StokesDrag<Flow>, Extra...>;
   Physics physics{contact::LinearSpringDashpot{table1_law()}, contact::PlaneWalls{table1_law(), kBox, Vec3::Zero(), upper_wall},
                   fluid::StokesDrag<Flow>{kOil, flow}, std::move(extra)...};
+  neighbour::VerletList<> list{kSkin_m};
+  list.set_streaming_velocity_gradient(streaming);
   Simulation<VelocityVerlet, neighbour::VerletList<>, Physics> sim{
       paper::paper_particles(kBox, seed), kBox, std::move(physics),
-      {.time_step_s = Config{}.time_step_s, .tally_drag_work = tally_drag_work},
-      neighbour::VerletList<>{kSkin_m}};
+      {.time_step_s = Config{}.time_step_s, .tally_drag_work = tally_drag_work}, std::move(list)};
   return time_per_step_us(sim, steps);
 }
 
@@ -180,16 +187,20 @@ int main(int argc, char** argv) {
     const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
     const fluid::CouetteFlow couette{{.wall_speed_m_s = 0.1, .z_lower_m = 0.0, .z_upper_m = Config::cell_m}};
     double us = -1;
-    if (mode == "contacts_still") us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero());
-    if (mode == "contacts_shear") us = contacts(steps, seed, true, couette, Vec3(0.1, 0, 0));
-    if (mode == "contacts_still_untallied") us = contacts(steps, seed, false, fluid::StillFluid{}, Vec3::Zero());
-    if (mode == "contacts_shear_untallied") us = contacts(steps, seed, false, couette, Vec3(0.1, 0, 0));
+    const Mat3 none = Mat3::Zero();
+    const Mat3 shear = couette.velocity_gradient(Vec3::Constant(0.5 * Config::cell_m), 0.0);
+    if (mode == "contacts_still") us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none);
+    if (mode == "contacts_shear") us = contacts(steps, seed, true, couette, Vec3(0.1, 0, 0), none);
+    if (mode == "contacts_still_untallied") us = contacts(steps, seed, false, fluid::StillFluid{}, Vec3::Zero(), none);
+    if (mode == "contacts_shear_untallied") us = contacts(steps, seed, false, couette, Vec3(0.1, 0, 0), none);
+    if (mode == "contacts_shear_streaming") us = contacts(steps, seed, true, couette, Vec3(0.1, 0, 0), shear);
+    if (mode == "contacts_shear_streaming_untallied") us = contacts(steps, seed, false, couette, Vec3(0.1, 0, 0), shear);
     if (mode == "dipoles_cutoff") {
-      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(),
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
                     fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
     }
     if (mode == "dipoles_slab") {
-      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(),
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
                     fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
     }
     if (mode == "paper") us = paper_scene(steps, seed);

@@ -81,6 +81,11 @@ for shear in 0 1; do
     liggghts=$(liggghts_contacts $shear)
     row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "$scene" "$us" "-"
     row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "${scene}_untallied" "$lean" "-"
+    if [ $shear = 1 ]; then
+      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming "$(ours_us contacts_shear_streaming)" "-"
+      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming_untallied \
+        "$(ours_us contacts_shear_streaming_untallied)" "-"
+    fi
   fi
 done
 steps=$dipole_steps

@@ -395,7 +395,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   /// loop (force_passes.hpp).
   detail::PassEnergies pair_pass(const StepContext& ctx) {
     const double gap = pair_gap() + options_.extra_neighbour_gap_m;
-    if (neighbour::search_traits<Search>::update(search_, particles_, domain_, gap)) {
+    if (neighbour::update_search(search_, particles_, domain_, gap, ctx.time_s)) {
       pair_store_.rebuild(neighbour::search_traits<Search>::pairs(search_), particles_);
     }
     // Each pair policy's own reach, fetched once per pass.
