@@ -208,12 +208,17 @@ class ForcePasses {
     const double distance_sq = separation.squaredNorm();
     const double contact = r[i] + r[j];
     const double reach = contact + max_gap;
-    rec.force_i_N.setZero();
     if (distance_sq >= reach * reach) {
-      reset_pair_states(forces, store, k);
+      if (rec.in_reach != 0) {  // only on the first pass beyond reach: nothing to forget after
+        reset_pair_states(forces, store, k);
+        rec.force_i_N.setZero();
+        rec.in_reach = 0;
+      }
       return;
     }
+    rec.in_reach = 1;
     if (distance_sq == 0.0) {
+      rec.force_i_N.setZero();
       ctx.flag("coincident particle centres, distance [m]", rec.id_i, rec.id_j, 0.0,
                Severity::error);
       return;

@@ -10,6 +10,7 @@
 #include "mrfluid/neighbour/search.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <tuple>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct PairRecord {
   ParticleId id_i = 0;  ///< id_i < id_j
   ParticleId id_j = 0;
   Vec3 force_i_N = Vec3::Zero();
+  /// 1 when the last pass had the pair within reach of its policies (their states may be set);
+  /// 0 when it was beyond: the states are default and force_i_N is zero, so a pair that stays
+  /// beyond costs the pass no writes. A whole word, so that the record has no padding.
+  std::uint64_t in_reach = 1;
 };
 
 template <>
@@ -60,7 +65,7 @@ class PairStore {
       Index i = c.i;
       Index j = c.j;
       if (id[i] > id[j]) std::swap(i, j);
-      fresh.push_back(PairRecord{i, j, id[i], id[j], Vec3::Zero()});
+      fresh.push_back(PairRecord{i, j, id[i], id[j], Vec3::Zero(), 1});  // states may carry over
     }
     std::sort(fresh.begin(), fresh.end(), key_less);
     merge_states(fresh, std::index_sequence_for<Policies...>{});
