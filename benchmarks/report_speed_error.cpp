@@ -17,8 +17,8 @@
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
 //                       per simulated millisecond
-//   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
-//                       25 snapshots of each run (a stride coprime with K: all phases of K), F_held the magnetic
+//   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and 15-25
+//                       snapshots of each run (snapshot_stride: phases spread over K), F_held the magnetic
 //                       forces the run applies at that step (the held ones, plus the near-field
 //                       correction or update where it is on), F_ref a fresh solve on that
 //                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
@@ -53,6 +53,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <numeric>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -122,14 +123,39 @@ std::vector<Vec3> applied_forces(const Snapshot& s, const paper::MagneticRecord&
   return f;
 }
 
+/// The snapshots' stride [steps]: about steps / 25, coprime with K, and with (stride mod K) / K
+/// within 0.05 of 0.382 or 0.618 (the golden section) where some stride below steps / 25 + K has
+/// it, else the nearest found. The phases j stride mod K of the snapshots then spread over the
+/// whole interval: a stride of 1 mod K samples only its first ~25 phases (81 for K = 80, the
+/// stride used until 2026-12-20, which hid the larger errors late in the interval).
+std::uint64_t snapshot_stride(std::uint64_t steps, std::uint64_t interval) {
+  const std::uint64_t base = std::max<std::uint64_t>(1, steps / 25);
+  if (interval <= 2) {
+    std::uint64_t stride = base;
+    while (std::gcd(stride, interval) != 1) ++stride;
+    return stride;
+  }
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  std::uint64_t best = base;
+  double best_distance = 2.0;
+  for (std::uint64_t stride = base; stride < base + interval; ++stride) {
+    if (std::gcd(stride, interval) != 1) continue;
+    const double phase = static_cast<double>(stride % interval) / static_cast<double>(interval);
+    const double distance = std::min(std::abs(phase - golden), std::abs(phase - (1.0 - golden)));
+    if (distance < 0.05) return stride;
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = stride;
+    }
+  }
+  return best;
+}
+
 /// `Update`: the run's last policy is a NearFieldUpdate (index 7), whose added forces are read.
 template <bool Update = false, class Sim>
 Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const Options& o) {
   const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
-  // About 25 snapshots per run at a stride coprime with 2 and 5 (so with every K swept), so that
-  // they sample the phases of the magnetic interval evenly.
-  std::uint64_t measure_every = std::max<std::uint64_t>(1, steps / 25);
-  while (measure_every % 2 == 0 || measure_every % 5 == 0) ++measure_every;
+  const std::uint64_t measure_every = snapshot_stride(steps, k.magnetic_interval);
   const double cluster_every_s = o.window_ms * 1e-3 / (kClusterPoints - 1);
   const double energy0 = sim.energy().total_J();
   Run r;
@@ -264,7 +290,8 @@ std::vector<Setting> settings(bool more) {
   // The update with the slow forces and the rest field extrapolated from the last two solves
   // (the paper scenes' default since e77c64d: K = 80, 20 um, 2 sweeps).
   for (const auto& [kk, sweeps, gap] : std::vector<std::tuple<std::uint64_t, int, double>>{
-           {20, 4, 10e-6}, {40, 4, 10e-6}, {80, 4, 10e-6}, {40, 2, 10e-6}, {40, 4, 20e-6}, {80, 2, 20e-6}, {160, 2, 20e-6}, {80, 2, 40e-6}}) {
+           {20, 4, 10e-6}, {40, 4, 10e-6}, {80, 4, 10e-6}, {40, 2, 10e-6}, {40, 4, 20e-6}, {10, 2, 20e-6}, {20, 2, 20e-6},
+           {40, 2, 20e-6}, {80, 2, 20e-6}, {160, 2, 20e-6}, {80, 2, 40e-6}}) {
     Knobs k = d;
     k.magnetic_interval = kk;
     k.near_field_gap_m = gap;
