@@ -45,7 +45,10 @@ struct RecordedMagnetics : MagneticsWith<Sum> {
 
 struct Knobs {
   std::uint64_t seed = 1;
-  std::uint64_t magnetic_interval = Config{}.magnetic_interval;  ///< K [steps]
+  /// K [steps]: 10, the speed-error harness's baseline with the forces held (its "default" row),
+  /// not the paper scenes' default (Config, K = 80 with the update): the rows that keep the
+  /// baseline's K took Config's from 4b4931a to 2026-12-20 and were labelled K = 10.
+  std::uint64_t magnetic_interval = 10;
   double time_step_s = Config{}.time_step_s;
   double solver_tolerance = magnetic::MutualSolverParameters{}.relative_tolerance;
   double polarization_T = Config{}.polarization_T;

@@ -17,8 +17,9 @@
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
 //                       per simulated millisecond
-//   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and 15-25
-//                       snapshots of each run (snapshot_stride: phases spread over K), F_held the magnetic
+//   rms_force_error     sqrt(sum |F_held - F_ref|^2 / sum |F_ref|^2) over particles and about
+//                       `--snapshots` snapshots of each run (snapshot_stride: phases spread over
+//                       K; fewer where K is long), F_held the magnetic
 //                       forces the run applies at that step (the held ones, plus the near-field
 //                       correction or update where it is on), F_ref a fresh solve on that
 //                       configuration: CG to 1e-12 from zero, SlabEwaldSum with a 128-cell table
@@ -36,7 +37,7 @@
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
 //                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|dt[,...]]
-//                      [--out perf_speed_error.csv] [--more]
+//                      [--out perf_speed_error.csv] [--more] [--snapshots 25]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
 // --more adds tolerance 1e-3, the 32-cell table, r_c = 25 um and R_c = 200 um. The default (0.2 ms,
@@ -71,6 +72,7 @@ struct Options {
   std::string knob = "all";
   std::string out = "perf_speed_error.csv";
   bool more = false;
+  std::uint64_t snapshots = 25;  ///< force-error snapshots per run (about)
 };
 
 constexpr int kClusterPoints = 9;  // cluster counts at 0, w/8, ..., w
@@ -123,13 +125,13 @@ std::vector<Vec3> applied_forces(const Snapshot& s, const paper::MagneticRecord&
   return f;
 }
 
-/// The snapshots' stride [steps]: about steps / 25, coprime with K, and with (stride mod K) / K
-/// within 0.05 of 0.382 or 0.618 (the golden section) where some stride below steps / 25 + K has
-/// it, else the nearest found. The phases j stride mod K of the snapshots then spread over the
+/// The snapshots' stride [steps]: about steps / snapshots, coprime with K, and with
+/// (stride mod K) / K within 0.05 of 0.382 or 0.618 (the golden section) where some stride below
+/// steps / snapshots + K has it, else the nearest found. The phases j stride mod K of the snapshots then spread over the
 /// whole interval: a stride of 1 mod K samples only its first ~25 phases (81 for K = 80, the
 /// stride used until 2026-12-20, which hid the larger errors late in the interval).
-std::uint64_t snapshot_stride(std::uint64_t steps, std::uint64_t interval) {
-  const std::uint64_t base = std::max<std::uint64_t>(1, steps / 25);
+std::uint64_t snapshot_stride(std::uint64_t steps, std::uint64_t interval, std::uint64_t snapshots) {
+  const std::uint64_t base = std::max<std::uint64_t>(1, steps / snapshots);
   if (interval <= 2) {
     std::uint64_t stride = base;
     while (std::gcd(stride, interval) != 1) ++stride;
@@ -155,7 +157,7 @@ std::uint64_t snapshot_stride(std::uint64_t steps, std::uint64_t interval) {
 template <bool Update = false, class Sim>
 Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const Options& o) {
   const auto steps = static_cast<std::uint64_t>(std::llround(o.window_ms * 1e-3 / k.time_step_s));
-  const std::uint64_t measure_every = snapshot_stride(steps, k.magnetic_interval);
+  const std::uint64_t measure_every = snapshot_stride(steps, k.magnetic_interval, o.snapshots);
   const double cluster_every_s = o.window_ms * 1e-3 / (kClusterPoints - 1);
   const double energy0 = sim.energy().total_J();
   Run r;
@@ -386,6 +388,7 @@ int main(int argc, char** argv) {
     const std::string value = argv[i + 1];
     if (flag == "--window-ms") o.window_ms = std::strtod(value.c_str(), nullptr);
     else if (flag == "--seeds") o.seeds = std::strtoull(value.c_str(), nullptr, 10);
+    else if (flag == "--snapshots") o.snapshots = std::strtoull(value.c_str(), nullptr, 10);
     else if (flag == "--knob") o.knob = value;
     else if (flag == "--out") o.out = value;
     else {
@@ -393,8 +396,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!(o.window_ms > 0) || o.seeds < 1) {
-    std::fprintf(stderr, "report_speed_error: --window-ms must be > 0 and --seeds >= 1\n");
+  if (!(o.window_ms > 0) || o.seeds < 1 || o.snapshots < 1) {
+    std::fprintf(stderr, "report_speed_error: --window-ms must be > 0, --seeds and --snapshots >= 1\n");
     return 2;
   }
   std::FILE* csv = std::fopen(o.out.c_str(), "w");

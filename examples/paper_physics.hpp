@@ -70,8 +70,9 @@ struct Config {
   /// mutual-dipole solve every `magnetic_interval` steps; in between, the moments and forces of
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
   /// `near_field_sweeps` Jacobi sweeps (continued from step to step), the rest extrapolated from
-  /// the last two solves. K = 80 with a 20 um reach and 2 sweeps has 0.20% RMS magnetic force
-  /// error in the formation window (K = 20, 10 um, 4 sweeps, held: 0.33%; K = 10 held: 2.1%).
+  /// the last two solves. K = 80 with a 20 um reach and 2 sweeps has 0.68% RMS magnetic force
+  /// error in the formation window (K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20 with 20 um and
+  /// 2 sweeps: 0.23% at about twice the cost per step; docs/performance.md).
   /// magnetic_extrapolation = false with near_field_reach_m = near_field_sweeps = 0 holds the
   /// forces between solves.
   std::uint64_t magnetic_interval = 80;  ///< steps between mutual-dipole solves

@@ -27,7 +27,7 @@
 //   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
 //                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
 //                   K = 80 steps, the far part extrapolated and magnetic::NearFieldUpdate in
-//                   between: reach 20 um, 2 sweeps; 0.20% RMS force error in
+//                   between: reach 20 um, 2 sweeps; 0.68% RMS force error in
 //                   docs/performance.md)
 //   paper_k20       the default until the extrapolation: K = 20 with the update, the slow forces
 //                   held between solves (0.33%)
