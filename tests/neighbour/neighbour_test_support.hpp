@@ -4,6 +4,7 @@
 // explicitly instead of using Domain::minimum_image.
 #include <mrfluid/core/domain.hpp>
 #include <mrfluid/core/particles.hpp>
+#include <mrfluid/neighbour/all_pairs.hpp>
 #include <mrfluid/neighbour/search.hpp>
 
 #include <algorithm>
@@ -105,6 +106,13 @@ inline PairSet brute_force_images(const Particles& p, const Domain& d, double ga
     }
   }
   return out;
+}
+
+/// Every pair within surface gap `gap` [m] (minimum image), by AllPairs, normalized.
+inline PairSet in_range(const Particles& p, const Domain& d, double gap) {
+  mrfluid::neighbour::AllPairs all;
+  all.update(p, d, gap);
+  return normalized(all.pairs());
 }
 
 }  // namespace neighbour_test

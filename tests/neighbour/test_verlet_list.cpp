@@ -19,7 +19,6 @@ using mrfluid::OutArchive;
 using mrfluid::Particles;
 using mrfluid::Vec3;
 using mrfluid::test::relative;
-using mrfluid::neighbour::AllPairs;
 using mrfluid::neighbour::RebuildReason;
 using mrfluid::neighbour::VerletList;
 using namespace neighbour_test;
@@ -29,12 +28,6 @@ namespace {
 constexpr double r_min_m = 1e-6;
 constexpr double skin_m = 1e-6;
 constexpr double gap_m = 0.2e-6;
-
-PairSet in_range(const Particles& p, const Domain& d, double gap) {
-  AllPairs all;
-  all.update(p, d, gap);
-  return normalized(all.pairs());
-}
 
 /// A random vector of length in [0, max_length_m], direction uniform.
 Vec3 random_displacement(std::mt19937_64& rng, double max_length_m) {

@@ -26,7 +26,6 @@ using mrfluid::Mat3;
 using mrfluid::OutArchive;
 using mrfluid::Particles;
 using mrfluid::Vec3;
-using mrfluid::neighbour::AllPairs;
 using mrfluid::neighbour::RebuildReason;
 using mrfluid::neighbour::VerletList;
 using namespace neighbour_test;
@@ -44,12 +43,6 @@ Mat3 shear_gradient() {
   return g;
 }
 
-PairSet in_range(const Particles& p, const Domain& d, double gap) {
-  AllPairs all;
-  all.update(p, d, gap);
-  return normalized(all.pairs());
-}
-
 /// Positions streamed by the shear from `start` over `time_s`, each plus `noise`, wrapped.
 void stream(Particles& p, const Domain& d, const std::vector<Vec3>& start, double time_s,
             const std::vector<Vec3>& noise) {
@@ -61,6 +54,18 @@ void stream(Particles& p, const Domain& d, const std::vector<Vec3>& start, doubl
     p.position()[i] = x;
   }
 }
+
+/// Random particles in a box periodic in x and y, with their start positions and no noise.
+struct StreamedSet {
+  Domain d{Vec3::Zero(), Vec3(60e-6, 50e-6, 40e-6), {true, true, false}};
+  Particles p;
+  std::vector<Vec3> start;
+  std::vector<Vec3> still;
+  StreamedSet(std::size_t n, std::uint64_t seed) : p(random_particles(n, d, r_min_m, seed)) {
+    start.assign(p.position().begin(), p.position().end());
+    still.assign(p.size(), Vec3::Zero());
+  }
+};
 
 /// 150 spheres of radius 4 um at random in the box, clear of each other and of the z walls.
 Particles sheared_suspension(const Domain& d, std::uint64_t seed) {
@@ -146,10 +151,8 @@ TEST_CASE("a pair just outside the list, closed by the shear, is listed before i
 }
 
 TEST_CASE("without a time, or without a gradient, the list applies the plain rule") {
-  const Domain d{Vec3::Zero(), Vec3(60e-6, 50e-6, 40e-6), {true, true, false}};
-  Particles p = random_particles(200, d, r_min_m, 5);
-  const std::vector<Vec3> start(p.position().begin(), p.position().end());
-  const std::vector<Vec3> still(p.size(), Vec3::Zero());
+  StreamedSet set(200, 5);
+  auto& [d, p, start, still] = set;
   VerletList<> list(skin_m);
   list.set_streaming_velocity_gradient(shear_gradient());
   REQUIRE(list.update(p, d, gap_m));  // built without a time: the plain rule until the next build
@@ -195,10 +198,8 @@ TEST_CASE("the streaming gradient is validated: finite, and no variation along a
 }
 
 TEST_CASE("save / load of a streaming list: the same decisions; another gradient rebuilds") {
-  const Domain d{Vec3::Zero(), Vec3(60e-6, 50e-6, 40e-6), {true, true, false}};
-  Particles p = random_particles(150, d, r_min_m, 8);
-  const std::vector<Vec3> start(p.position().begin(), p.position().end());
-  const std::vector<Vec3> still(p.size(), Vec3::Zero());
+  StreamedSet set(150, 8);
+  auto& [d, p, start, still] = set;
   VerletList<> original(skin_m);
   original.set_streaming_velocity_gradient(shear_gradient());
   original.update(p, d, gap_m, 0.0);
