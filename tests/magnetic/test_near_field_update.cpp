@@ -7,17 +7,26 @@
 //  - with a short reach, the error falls from the held forces' to the fixed-moment
 //    correction's (0 sweeps) and with each sweep;
 //  - momentum: the added pair forces sum to zero;
-//  - a checkpoint after a solve continues bit for bit.
+//  - a checkpoint after a solve continues bit for bit;
+//  - with the far field of the moments' change followed, the continued sweeps converge to the
+//    system with the far pairs at the solve's positions (solved densely here), nearer the mutual
+//    solve than without it.
 #include <doctest/doctest.h>
 #include <mrfluid/core/serialization.hpp>
+#include <mrfluid/integrate/forces.hpp>
+#include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/integrate/velocity_verlet.hpp>
 #include <mrfluid/magnetic/field_source.hpp>
 #include <mrfluid/magnetic/isolated_sum.hpp>
 #include <mrfluid/magnetic/linear_magnetization.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/near_field_update.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
+#include <mrfluid/neighbour/all_pairs.hpp>
 
 #include "dipole_test_support.hpp"
+
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <string>
@@ -355,6 +364,161 @@ TEST_CASE("near-field update: a checkpoint taken after a solve continues bit for
   CHECK(out1.stored_energy_J == out2.stored_energy_J);
 }
 
+namespace {
+/// The moved configuration held for `steps` steps after a solve on the first one, reach 0.7 a
+/// (the chain's neighbours near, the rest far), 2 continued sweeps per step, the far field of the
+/// moments' change every `interval` steps (0: off) from `solve`'s G (follow_slow, as a
+/// Simulation calls it); the updated moments after each step.
+std::vector<std::vector<Vec3>> far_run(Solve& solve, int interval, int steps, Update* saved = nullptr, int save_after = -1) {
+  Particles before = configuration(false), after = configuration(true);
+  const Evaluation held = evaluate(solve, before);
+  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+  Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = interval}, LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.follow_slow(solve);
+  update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  std::vector<std::vector<Vec3>> moments;
+  for (int step = 1; step <= steps; ++step) {
+    update.follow_slow(solve);
+    update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+    moments.emplace_back(update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end());
+    if (step == save_after && saved != nullptr) {
+      OutArchive archive;
+      update.save(archive);
+      InArchive in(archive.bytes());
+      saved->load(in);
+      CHECK(in.at_end());
+    }
+  }
+  CHECK(flags.size() == 0);
+  return moments;
+}
+
+/// The system the far-field update converges to, solved densely: with G^0 the isolated
+/// interaction matrix at the solve's positions, N^0 and N the near pairs' blocks at the solve's
+/// and the current separations,  (1/alpha - G^0 + N^0 - N) m = H_ext(x).
+std::vector<Vec3> far_fixed_point() {
+  const Particles before = configuration(false), after = configuration(true);
+  const Index n = before.size();
+  const double alpha = sphere_polarizability_m3(kA, 3000.0);
+  Eigen::MatrixXd g0;
+  IsolatedSum<VA>{}.assemble(before, kOpen, g0);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(3 * n, 3 * n) / alpha - g0;
+  Eigen::VectorXd b(3 * n);
+  auto block = [](const Particles& p, Index i, Index j) {
+    const Vec3 d = p.position()[j] - p.position()[i];
+    return VA{}.coupling(d.norm(), kA, kA).tensor(d / d.norm());
+  };
+  for (Index i = 0; i < n; ++i) {
+    b.segment<3>(static_cast<Eigen::Index>(3 * i)) = LinearField{}.H(after.position()[i]);
+    for (Index j = 0; j < n; ++j) {
+      if (j == i || !((before.position()[j] - before.position()[i]).norm() - 2 * kA < 0.7 * kA)) continue;
+      a.block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * j)) += block(before, i, j) - block(after, i, j);
+    }
+  }
+  const Eigen::VectorXd m = a.partialPivLu().solve(b);
+  std::vector<Vec3> moments(n);
+  for (Index i = 0; i < n; ++i) moments[i] = m.segment<3>(static_cast<Eigen::Index>(3 * i));
+  return moments;
+}
+}  // namespace
+
+TEST_CASE("near-field update: the far field of the moments' change converges the far pairs' share") {
+  Solve solve = converged();
+  const Evaluation exact = evaluate(solve, configuration(true));
+  const std::vector<Vec3> fixed_point = far_fixed_point();
+  const auto off = far_run(solve, 0, 40), every = far_run(solve, 1, 40), third = far_run(solve, 3, 120);
+  const double off_error = relative_rms(off.back(), exact.moment);
+  const double far_error = relative_rms(every.back(), exact.moment);
+  MESSAGE("moment error against the mutual solve: far field off " << off_error << ", every step " << far_error
+                                                                   << "; every step against its fixed point "
+                                                                   << relative_rms(every.back(), fixed_point));
+  // With it on, every step or every third, the sweeps converge to the dense solution of the
+  // system above (40 and 120 steps: the error falls by ~10x per 10 steps here).
+  CHECK(relative_rms(every.back(), fixed_point) < 1e-10);
+  CHECK(relative_rms(third.back(), fixed_point) < 1e-10);
+  // Off, they converge to the solve's far field: the error against the mutual solve is that of
+  // the far pairs' lag. With the far field followed, what is left is the far pairs' motion since
+  // the solve, which in this configuration is most of it (the fifth sphere closes by 0.4 a, the
+  // chain's second neighbours by 0.56 a): 0.022 against 0.028.
+  CHECK(far_error < 0.85 * off_error);
+  // The first step after a solve starts from the solve's moments: no change, no far field yet.
+  CHECK(every.front() == off.front());
+
+  SUBCASE("a checkpoint taken between products continues bit for bit") {
+    Update restored({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 3}, LinearField{});
+    const auto original = far_run(solve, 3, 10, &restored, 4);
+    Particles after = configuration(true);
+    const Evaluation held = evaluate(solve, configuration(false));
+    std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+    FlagBuffer flags;
+    std::vector<Vec3> f(after.size(), Vec3::Zero()), t = f, m = f;
+    FieldOutput out{f, t, m, 0.0};
+    for (int step = 5; step <= 10; ++step) {
+      restored.follow_slow(solve);
+      restored.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+    }
+    const std::vector<Vec3> continued(restored.updated_moments_A_m2().begin(), restored.updated_moments_A_m2().end());
+    CHECK(continued == original.back());
+  }
+
+  SUBCASE("without the slow MutualDipoles followed it is refused, with the parameter's name") {
+    Update update({.reach_gap_m = 0.7 * kA, .far_field_interval_steps = 4}, LinearField{});
+    Particles p = configuration(false);
+    FlagBuffer flags;
+    std::vector<Vec3> f(p.size(), Vec3::Zero()), t = f, m = f;
+    FieldOutput out{f, t, m, 0.0};
+    CHECK_THROWS_WITH_AS(update.compute_field(p, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out),
+                         doctest::Contains("NearFieldUpdateParameters::far_field_interval_steps = 4"), InvalidArgument);
+  }
+}
+
+TEST_CASE("near-field update: a Simulation hands it the slow MutualDipoles that comes before it") {
+  // K = 5 with the slow forces extrapolated, 12 steps of the free chain: the far field changes
+  // the moments (L = 1 against L = 0); with the update before the MutualDipoles in the force set
+  // nothing is followed and L > 0 is refused; L at or above K warns.
+  const SimulationOptions options{.time_step_s = 1e-8, .slow_interval_steps = 5, .extrapolate_slow_forces = true};
+  auto moments_after = [&](int interval) {
+    using Physics = Forces<Slow<Solve>, Update>;
+    Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
+        configuration(false), kOpen,
+        Physics{Slow<Solve>{converged()}, Update({.reach_gap_m = 0.7 * kA, .far_field_interval_steps = interval}, LinearField{})},
+        options};
+    sim.run(12);
+    const auto m = sim.forces().get<1>().updated_moments_A_m2();
+    return std::vector<Vec3>(m.begin(), m.end());
+  };
+  const std::vector<Vec3> off = moments_after(0), on = moments_after(1);
+  const double difference = relative_rms(on, off);
+  MESSAGE("moments with and without the far field after 12 steps: relative RMS difference " << difference);
+  CHECK(difference > 1e-9);
+  CHECK(difference < 1e-2);
+  using Reversed = Forces<Update, Slow<Solve>>;
+  auto reversed = [&] {
+    Simulation<VelocityVerlet, neighbour::AllPairs, Reversed> sim{
+        configuration(false), kOpen,
+        Reversed{Update({.reach_gap_m = 0.7 * kA, .far_field_interval_steps = 1}, LinearField{}), Slow<Solve>{converged()}},
+        options};
+    sim.run(2);
+  };
+  CHECK_THROWS_WITH_AS(reversed(), doctest::Contains("far_field_interval_steps"), InvalidArgument);
+  // L = 8 at K = 5: no product falls between the solves; the first solve after one warns, once.
+  std::vector<std::string> warnings;
+  SimulationOptions warned = options;
+  warned.warnings = [&](const Warning& w) { warnings.push_back(w.message); };
+  using Physics = Forces<Slow<Solve>, Update>;
+  Simulation<VelocityVerlet, neighbour::AllPairs, Physics> sim{
+      configuration(false), kOpen,
+      Physics{Slow<Solve>{converged()}, Update({.reach_gap_m = 0.7 * kA, .far_field_interval_steps = 8}, LinearField{})},
+      warned};
+  sim.run(12);
+  REQUIRE(warnings.size() == 1);  // at the solve of step 5, not again at step 10
+  CHECK(warnings[0].find("far_field_interval_steps is not below the steps between solves") != std::string::npos);
+}
+
 TEST_CASE("near-field update: point dipoles in deep overlap, where the sweeps diverge") {
   // Two point dipoles along the field, recorded 1.2 a apart, then 1.1 a: alpha T_zz = 2 beta
   // (a / r)^3 = 1.5 > 1, so Jacobi on the pair diverges (the mutual system has no positive
@@ -435,4 +599,6 @@ TEST_CASE("near-field update: parameters are checked") {
                        doctest::Contains("NearFieldUpdateParameters::moment_reach_gap_m"), InvalidArgument);
   CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .moment_reach_gap_m = std::nan("")}, LinearField{}),
                        doctest::Contains("[0, reach_gap_m = 1e-06]"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 1e-6, .far_field_interval_steps = -1}, LinearField{}),
+                       doctest::Contains("NearFieldUpdateParameters::far_field_interval_steps = -1"), InvalidArgument);
 }

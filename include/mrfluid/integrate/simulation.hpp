@@ -321,6 +321,20 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     return gap;
   }
 
+  /// A fast field policy that follows slow ones (a member `follow_slow(q)`; NearFieldUpdate
+  /// takes the MutualDipoles' G from it) is handed, before each of its evaluations, every slow
+  /// field policy that comes before it in the force set (evaluated first at a refresh).
+  template <std::size_t Position, class P>
+  void follow_slow_policies(P& p) {
+    forces_.for_each([&](auto& q, auto index) {
+      using Q = std::decay_t<decltype(q)>;
+      if constexpr (decltype(index)::value < Position && FieldForce<Q> && time_scale_of<Q>() == TimeScale::slow &&
+                    requires { p.follow_slow(q); }) {
+        p.follow_slow(q);
+      }
+    });
+  }
+
   void evaluate(bool initial) {
     // The initial evaluation has dt = 0: it sets forces and stored energies but advances no
     // history and dissipates nothing.
@@ -349,7 +363,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
           slow_.begin_refresh(particles_.size(), evaluation_step, options_.extrapolate_slow_forces && !initial);
         }
       }
-      forces_.for_each([&](auto& p, auto) {
+      forces_.for_each([&](auto& p, auto index) {
         using P = std::decay_t<decltype(p)>;
         if constexpr (FieldForce<P>) {
           if constexpr (time_scale_of<P>() == TimeScale::slow) {
@@ -359,6 +373,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
               slow_.stored_J() += out.stored_energy_J;
             }
           } else {
+            follow_slow_policies<decltype(index)::value>(p);
             FieldOutput out{f, t, particles_.magnetic_moment(), 0.0};
             p.compute_field(std::as_const(particles_), domain_, ctx, out);
             stored += out.stored_energy_J;

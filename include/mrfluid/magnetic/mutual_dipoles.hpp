@@ -145,6 +145,9 @@ class MutualDipoles {
   [[nodiscard]] Sources& sources() noexcept { return sources_; }
   [[nodiscard]] const Law& law() const noexcept { return law_; }
   [[nodiscard]] const Sum& sum() const noexcept { return sum_; }
+  /// Mutable: a policy that uses the Sum between solves (NearFieldUpdate's far field) prepares it
+  /// again at the last solve's positions after a checkpoint's load, which does not store it.
+  [[nodiscard]] Sum& sum() noexcept { return sum_; }
   [[nodiscard]] const Parameters& parameters() const noexcept { return parameters_; }
   void set_parameters(const Parameters& p) {
     p.validate();

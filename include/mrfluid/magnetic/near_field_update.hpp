@@ -57,10 +57,28 @@
 /// the periodic images move on the line through the last two solves (their lag becomes O((K
 /// dt)^2)), and the near block is updated as before.
 ///
+/// With `far_field_interval_steps` L > 0, every L-th step after a solve the field of the moments'
+/// change since the solve, m - m^0, at the far pairs and every periodic image (the slow
+/// MutualDipoles' G at the solve's positions times the change, less the sweep pairs' share;
+/// far_field_product.hpp) is computed from the last step's moments and added to H_rest until
+/// the next one. It is what the slab's demagnetization and the rest of the cell answer to a
+/// contact that snaps shut: in the paper scene at K = 80 it halves the moments' error
+/// (docs/performance.md). With the slow forces extrapolated, H_rest's extrapolation then keeps
+/// only the part due to the motion: at each solve the moments' part of its change since the solve
+/// before, the far field of m^0 - m^(-1) with the new G, is taken out. So L must be below K: an
+/// interval without a product is worse than L = 0, and the first solve after one warns (once).
+/// G comes from the slow MutualDipoles through `follow_slow`, which a Simulation calls before
+/// each evaluation when the MutualDipoles comes earlier in its force set (a caller that drives
+/// the policy by hand calls it before each compute_field); L > 0 without it is refused. The
+/// cost, every L steps and once more at each solve: one product with G (dense; at 362 particles
+/// ~0.4 ms on one thread of the machine of 2026-12-20) and a loop over the sweep pairs (~0.17 ms
+/// for the paper scene's ~6.5 k at a 20 um reach).
+///
 /// What stays lagged: the far pairs' response to the near block's change of moments (a contact
 /// that snaps shut changes its moments by percents within a few steps, and that is not on a line
-/// through the solves), without extrapolation the far pairs and the other periodic images (the
-/// smooth part of the slab sum, with the slab's demagnetization) in H_rest and their forces, the
+/// through the solves: in their forces always, in the moments unless L > 0), without
+/// extrapolation the far pairs and the other periodic images (the smooth part of the slab sum,
+/// with the slab's demagnetization) in H_rest and their forces, the
 /// change of G along the path, and pairs that came within reach after the solve (they are taken
 /// from the next solve on). Its stored energy is that of NearFieldCorrection, the pair energies'
 /// change at the held moments (the moments' update does work that the ledger does not book).
@@ -73,7 +91,8 @@
 /// particles that cross a periodic face); moment_sweeps in [0, 16] (default 2); continue_sweeps;
 /// moment_reach_gap_m in [0, reach_gap_m], or < 0 (the default) for the whole reach: only the
 /// near pairs within it enter the sweeps (the others' fields on the moments stay at the
-/// solve's, in H_rest), while every near pair's force follows.
+/// solve's, in H_rest), while every near pair's force follows; far_field_interval_steps in
+/// [0, 1e6] (0, the default: off).
 /// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
 /// fields per pair of the sweeps and sweep; O(N) besides. The loops are in near_block.hpp: by
 /// pairs on one thread below 2048 particles, gathered per particle on the OpenMP threads from
@@ -89,9 +108,12 @@
 #include "mrfluid/core/serialization.hpp"
 #include "mrfluid/core/types.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
+#include "mrfluid/magnetic/dipole_sum.hpp"
+#include "mrfluid/magnetic/far_field_product.hpp"
 #include "mrfluid/magnetic/field_source.hpp"
 #include "mrfluid/magnetic/linear_magnetization.hpp"
 #include "mrfluid/magnetic/near_block.hpp"
+#include "mrfluid/magnetic/near_field_update_parameters.hpp"
 #include "mrfluid/magnetic/volume_averaged_dipole.hpp"
 #include "mrfluid/neighbour/cell_list.hpp"
 
@@ -104,49 +126,6 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
-
-namespace mrfluid::magnetic {
-
-struct NearFieldUpdateParameters {
-  double reach_gap_m = 0.0;  ///< surface gap [m] within which a pair is updated, >= 0 (0: none)
-  int moment_sweeps = 2;     ///< Jacobi sweeps of the near block per step, [0, 16]
-  /// Each step's sweeps start from the last step's moments (true; with at least 2 sweeps and
-  /// none refused since the solve) or from the solve's (false).
-  bool continue_sweeps = true;
-  /// Surface gap [m] within which a near pair also enters the sweeps, in [0, reach_gap_m]; < 0
-  /// (the default): all of them. Pairs beyond it keep their field on each other's moments at
-  /// the solve's, while their forces follow the updated moments and separations.
-  double moment_reach_gap_m = -1.0;
-
-  void validate() const {
-    require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
-    if (std::isnan(moment_reach_gap_m) || moment_reach_gap_m > reach_gap_m) {
-      throw InvalidArgument("NearFieldUpdateParameters::moment_reach_gap_m", mrfluid::detail::format_value(moment_reach_gap_m),
-                            "a surface gap [m] in [0, reach_gap_m = " + mrfluid::detail::format_value(reach_gap_m) +
-                                "], or < 0 for all near pairs");
-    }
-    if (moment_sweeps < 0 || moment_sweeps > 16) {
-      throw InvalidArgument("NearFieldUpdateParameters::moment_sweeps", std::to_string(moment_sweeps),
-                            "an integer in [0, 16]");
-    }
-  }
-};
-
-/// A near pair as recorded at the last solve.
-struct NearFieldPair {
-  std::uint32_t i = 0, j = 0;
-  Vec3 reference_separation_m = Vec3::Zero();  ///< r^0_ij = x_j - x_i (minimum image) [m]
-  Vec3 solve_force_on_i_N = Vec3::Zero();      ///< F_ij(m^0_i, m^0_j, r^0_ij) [N]
-  /// F_ij at this solve less F_ij at the solve before (its moments and separation) [N]; zero
-  /// without that solve
-  Vec3 force_change_on_i_N = Vec3::Zero();
-  double solve_energy_J = 0.0;                 ///< U_ij(m^0_i, m^0_j, r^0_ij) [J]
-};
-
-}  // namespace mrfluid::magnetic
-
-template <>
-struct mrfluid::bitwise_serializable<mrfluid::magnetic::NearFieldPair> : std::true_type {};
 
 namespace mrfluid::magnetic {
 
@@ -164,16 +143,52 @@ class NearFieldUpdate {
   /// Mutable: a time-dependent field is changed here as in the MutualDipoles.
   [[nodiscard]] Sources& sources() noexcept { return sources_; }
 
+  /// The slow MutualDipoles whose solves this policy follows (any slow policy with a mutable
+  /// `sum()` that is a DipoleSum): its G for far_field_interval_steps > 0, for the next
+  /// compute_field only. A Simulation calls it before each evaluation. After a checkpoint's load
+  /// the policy prepares that Sum again at the last solve's positions (the checkpoint does not
+  /// hold its set-up; the result is the same to the bit).
+  template <class Slow>
+    requires DipoleSum<std::remove_cvref_t<decltype(std::declval<Slow&>().sum())>> &&
+             (!std::is_const_v<std::remove_reference_t<decltype(std::declval<Slow&>().sum())>>)
+  void follow_slow(Slow& slow) noexcept {
+    far_product_.bind(slow.sum());
+  }
+
   void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx,
                      FieldOutput& out) {
+    // The handle on G is for this evaluation only.
+    struct Unbind {
+      detail::FieldProduct& product;
+      ~Unbind() { product.reset(); }
+    } unbind{far_product_};
+    const bool far = parameters_.far_field_interval_steps > 0;
+    if (far && !far_product_.bound()) {
+      throw InvalidArgument("NearFieldUpdateParameters::far_field_interval_steps",
+                            std::to_string(parameters_.far_field_interval_steps),
+                            "0 unless the slow MutualDipoles is followed (follow_slow; a Simulation does it when "
+                            "the MutualDipoles comes earlier in the force set)");
+    }
     const Index n = particles.size();
     correction_.assign(n, Vec3::Zero());
     if (ctx.slow_refresh) {
+      // L at or above the solve interval: no product fell between the solves, while the rest
+      // field's extrapolation had its moments' part taken out.
+      if (far && !warned_interval_ && steps_since_solve_ > 0 &&
+          steps_since_solve_ < static_cast<std::uint64_t>(parameters_.far_field_interval_steps)) {
+        warned_interval_ = true;
+        ctx.flag("near-field update: far_field_interval_steps is not below the steps between solves (no far field was "
+                 "computed between them); steps between solves",
+                 -1, -1, static_cast<double>(steps_since_solve_ + 1));
+      }
       warned_since_solve_ = false;
+      steps_since_solve_ = 0;
       record(particles, domain);
       updated_ = held_;
+      far_field_.assign(n, Vec3::Zero());
       return;
     }
+    ++steps_since_solve_;
     // No moments and no applied gradient at the solve (e.g. a scene at zero field): every
     // update is zero until the next solve.
     if (idle_) return;
@@ -200,6 +215,25 @@ class NearFieldUpdate {
       for (Index i = 0; i < n; ++i) {
         moved_field_[i] += f * rest_field_change_[i];
         correction_[i] -= f * followed_force_change_[i];
+      }
+    }
+    // The far field of the moments' change since the solve: every L-th step from the last
+    // step's moments, held in between.
+    if (far && updated_.size() == n) {
+      if (steps_since_solve_ % static_cast<std::uint64_t>(parameters_.far_field_interval_steps) == 0) {
+        change_.resize(n);
+        for (Index i = 0; i < n; ++i) change_[i] = updated_[i] - held_[i];
+        if (!solve_particles_valid_) {  // after a checkpoint's load: G as the last solve had it
+          solve_particles_ = particles;
+          std::copy(solve_position_.begin(), solve_position_.end(), solve_particles_.position().begin());
+          solve_particles_valid_ = true;
+          far_product_.prepare(solve_particles_, domain, ctx);
+        }
+        detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
+                                    kernel_, change_, far_field_);
+      }
+      if (far_field_.size() == n) {
+        for (Index i = 0; i < n; ++i) moved_field_[i] += far_field_[i];
       }
     }
     // Continued from the last step's moments unless a sweep was refused since the solve (a
@@ -270,6 +304,8 @@ class NearFieldUpdate {
     out.write(applied_gradient_);
     out.write(solve_gradient_);
     out.write(ids_);
+    out.write(steps_since_solve_);
+    out.write(far_field_);
   }
   void load(InArchive& in) {
     in.read(pairs_);
@@ -287,6 +323,9 @@ class NearFieldUpdate {
     in.read(applied_gradient_);
     in.read(solve_gradient_);
     in.read(ids_);
+    in.read(steps_since_solve_);
+    in.read(far_field_);
+    solve_particles_valid_ = false;
     idle_ = nothing_to_update();
     set_block();
   }
@@ -321,6 +360,10 @@ class NearFieldUpdate {
       polarizability_[i] = sphere_polarizability_m3(a[i], mu_r[i]);
       solve_gradient_[i] = applied_gradient_[i];
       rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
+    }
+    if (parameters_.far_field_interval_steps > 0) {
+      solve_particles_ = particles;
+      solve_particles_valid_ = true;
     }
     pairs_.clear();
     idle_ = nothing_to_update();
@@ -389,6 +432,16 @@ class NearFieldUpdate {
       followed_force_change_[p.i] += p.force_change_on_i_N;
       followed_force_change_[p.j] -= p.force_change_on_i_N;
     }
+    // With the far field of the moments' change followed (far_field_interval_steps), the rest
+    // field's extrapolation keeps only the motion's part of its change: the far field of
+    // m^0 - m^(-1) with this solve's G is taken out.
+    if (parameters_.far_field_interval_steps > 0) {
+      change_.resize(n);
+      for (Index i = 0; i < n; ++i) change_[i] = held_[i] - previous_moment_[i];
+      detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
+                                  kernel_, change_, far_field_);
+      for (Index i = 0; i < n; ++i) rest_field_change_[i] -= far_field_[i];
+    }
   }
 
   /// Zero moments and zero applied gradients at the solve.
@@ -443,6 +496,16 @@ class NearFieldUpdate {
   bool idle_ = false;  ///< zero moments and gradients at the last solve: nothing to update
   std::vector<ParticleId> ids_;
   bool warned_since_solve_ = false;  ///< a non-contracting sweep was reported since the solve
+  // The far field of the moments' change (far_field_interval_steps):
+  detail::FieldProduct far_product_;   ///< G of the slow MutualDipoles, for one evaluation
+  std::uint64_t steps_since_solve_ = 0;
+  bool warned_interval_ = false;       ///< L >= K was reported
+  std::vector<Vec3> far_field_;        ///< H_far of m - m^0 at the last product [A/m]
+  std::vector<Vec3> change_;           ///< scratch: a change of moments [A m^2]
+  /// The particles at the solve's positions, for G at those positions with any Sum (one that
+  /// keeps a dense matrix ignores them); rebuilt from solve_position_ after a load.
+  Particles solve_particles_;
+  bool solve_particles_valid_ = false;
 };
 
 }  // namespace mrfluid::magnetic

@@ -1,0 +1,84 @@
+#pragma once
+/// \file far_field_product.hpp
+/// The far field of a change of moments, for NearFieldUpdate (near_field_update.hpp): the
+/// product of the slow MutualDipoles' interaction matrix G with the change dm, less the share of
+/// the pairs that the update's sweeps follow themselves,
+///
+///     H_far,i = (G dm)_i - sum_{j in sweep pairs of i} T(r^0_ij) dm_j,
+///
+/// G from the Sum's `apply` (dipole_sum.hpp): every other particle and every periodic image,
+/// the slab's demagnetization included. NearFieldUpdate passes the particles at the solve's
+/// positions, so that G is the solve's for any Sum (SlabEwaldSum's dense matrix is), and T(r^0),
+/// the pair tensor at the separation recorded at the solve, takes out exactly the sweep pairs'
+/// blocks, as the update's rest field leaves them out.
+
+#include "mrfluid/core/domain.hpp"
+#include "mrfluid/core/interaction.hpp"
+#include "mrfluid/core/particles.hpp"
+#include "mrfluid/core/types.hpp"
+#include "mrfluid/magnetic/dipole.hpp"
+#include "mrfluid/magnetic/dipole_sum.hpp"
+
+#include <span>
+#include <vector>
+
+namespace mrfluid::magnetic::detail {
+
+/// A non-owning handle on a Sum's `apply` (and `prepare`, for after a checkpoint's load, which
+/// does not store the Sum's set-up), set for one evaluation (NearFieldUpdate::follow_slow) and
+/// cleared after it, so that a copied or moved Simulation never calls through a stale one.
+class FieldProduct {
+ public:
+  template <DipoleSum S>
+  void bind(S& sum) noexcept {
+    sum_ = &sum;
+    apply_ = [](const void* s, const Particles& p, const Domain& d, std::span<const Vec3> m, std::span<Vec3> h) {
+      static_cast<const S*>(s)->apply(p, d, m, h);
+    };
+    prepare_ = [](void* s, const Particles& p, const Domain& d, const StepContext& ctx) {
+      static_cast<S*>(s)->prepare(p, d, ctx);
+    };
+  }
+  void reset() noexcept {
+    sum_ = nullptr;
+    apply_ = nullptr;
+    prepare_ = nullptr;
+  }
+  /// The Sum set up again for these (the last solve's) positions.
+  void prepare(const Particles& particles, const Domain& domain, const StepContext& ctx) const {
+    prepare_(sum_, particles, domain, ctx);
+  }
+  [[nodiscard]] bool bound() const noexcept { return sum_ != nullptr; }
+  /// field[i] = sum_j G_ij m_j [A/m]
+  void operator()(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+                  std::span<Vec3> field_A_m) const {
+    apply_(sum_, particles, domain, moment_A_m2, field_A_m);
+  }
+
+ private:
+  void* sum_ = nullptr;
+  void (*apply_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<Vec3>) = nullptr;
+  void (*prepare_)(void*, const Particles&, const Domain&, const StepContext&) = nullptr;
+};
+
+/// H_far of the change `change_A_m2` into `field_A_m` (resized), the sweep pairs being the first
+/// `sweep_pairs` of `pairs` (members i, j and reference_separation_m, as NearFieldPair).
+template <class Pair, DipoleKernel Kernel>
+void far_field_of_change(const FieldProduct& product, const Particles& particles, const Domain& domain,
+                         std::span<const Pair> pairs, std::size_t sweep_pairs, const Kernel& kernel,
+                         std::span<const Vec3> change_A_m2, std::vector<Vec3>& field_A_m) {
+  field_A_m.resize(particles.size());
+  product(particles, domain, change_A_m2, field_A_m);
+  const auto a = particles.radius();
+  for (std::size_t k = 0; k < sweep_pairs; ++k) {
+    const Pair& p = pairs[k];
+    const double r = p.reference_separation_m.norm();
+    if (!(r > 0.0)) continue;
+    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
+    const Vec3 unit = p.reference_separation_m / r;
+    field_A_m[p.i] -= c.field(unit, change_A_m2[p.j]);
+    field_A_m[p.j] -= c.field(unit, change_A_m2[p.i]);
+  }
+}
+
+}  // namespace mrfluid::magnetic::detail
