@@ -12,8 +12,10 @@
 //                               particles
 //   BM_Paper_FieldSources       the magnets' field and gradient at every particle; items = particles
 //   BM_Paper_NearFieldUpdate    one step of magnetic::NearFieldUpdate between solves (reach
-//                               [um], sweeps): the near pairs' kernels, the moment sweeps and the
-//                               force changes; items = near pairs
+//                               [um], sweeps, far-field interval L): the near pairs' kernels, the
+//                               moment sweeps and the force changes, with L = 1 also the far field
+//                               of the moments' change (a product with the dense G and a loop over
+//                               the sweep pairs) every step; items = near pairs
 #include "paper_physics.hpp"
 
 #include <benchmark/benchmark.h>
@@ -129,8 +131,16 @@ void BM_Paper_NearFieldUpdate(benchmark::State& state) {
   Particles p = k.particles;
   std::copy(k.moments.begin(), k.moments.end(), p.magnetic_moment().begin());
   magnetic::NearFieldUpdate<magnetic::CuboidMagnets, magnetic::VolumeAveragedDipole> update{
-      {.reach_gap_m = static_cast<double>(state.range(0)) * 1e-6, .moment_sweeps = static_cast<int>(state.range(1))},
+      {.reach_gap_m = static_cast<double>(state.range(0)) * 1e-6,
+       .moment_sweeps = static_cast<int>(state.range(1)),
+       .far_field_interval_steps = static_cast<int>(state.range(2))},
       k.magnets};
+  // What a Simulation hands the update: the slow MutualDipoles, here only its Sum.
+  struct Slow {
+    Sum* s;
+    [[nodiscard]] Sum& sum() { return *s; }
+  } slow{&k.sum};
+  update.follow_slow(slow);
   std::vector<Vec3> f(p.size(), Vec3::Zero()), t = f, m = f;
   FieldOutput out{f, t, m, 0.0};
   StepContext refresh = k.ctx;
@@ -139,12 +149,20 @@ void BM_Paper_NearFieldUpdate(benchmark::State& state) {
   StepContext between = k.ctx;
   between.slow_refresh = false;
   for (auto _ : state) {
+    update.follow_slow(slow);
     update.compute_field(p, k.cell, between, out);
     benchmark::DoNotOptimize(f.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(update.near_pairs().size()));
   state.counters["near_pairs"] = static_cast<double>(update.near_pairs().size());
 }
-BENCHMARK(BM_Paper_NearFieldUpdate)->Args({5, 2})->Args({10, 4})->Args({20, 2})->Args({20, 8})->Args({40, 8})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Paper_NearFieldUpdate)
+    ->Args({5, 2, 0})
+    ->Args({10, 4, 0})
+    ->Args({20, 2, 0})
+    ->Args({20, 2, 1})
+    ->Args({20, 8, 0})
+    ->Args({40, 8, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

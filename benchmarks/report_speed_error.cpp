@@ -12,7 +12,9 @@
 // the slow forces extrapolated from the last two solves (SimulationOptions::
 // extrapolate_slow_forces), 32-cell table; the same with the sweeps restarted from the solve's
 // moments every step (continue_sweeps off); the update's sweeps within a shorter moment reach
-// than its forces (NearFieldUpdateParameters::moment_reach_gap_m); dt.
+// than its forces (NearFieldUpdateParameters::moment_reach_gap_m); the update with the far
+// field of the moments' change every L steps (NearFieldUpdateParameters::
+// far_field_interval_steps, knob far_field, value L); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -32,11 +34,17 @@
 //                       when it exceeds ~1)
 //   energy_residual     |E_total(end) - E_total(0)| / (|dissipated| + |drag work|) of the ledger
 //   cg_iterations       mean iterations of the run's solves at the snapshots
+//   rms_moment_error    (near-field update rows; nan elsewhere) sqrt(sum |m_run - m_ref|^2 /
+//                       sum |m_ref|^2), m_run the update's moments at the snapshot
+//   rms_force_error_of_moments  (the same rows) the force error that the run's moments alone
+//                       give: F(m_run) - F_ref, F(m_run) the forces of those moments evaluated
+//                       exactly on the configuration (128-cell table); the rest of
+//                       rms_force_error is the lag of the forces the run applies for them
 // The reference setting (the ensemble the spreads are compared with, and the K = 1 point of the
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
-//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|dt[,...]]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more] [--snapshots 25]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
@@ -54,7 +62,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <numeric>
+#include <span>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -79,6 +89,7 @@ constexpr int kClusterPoints = 9;  // cluster counts at 0, w/8, ..., w
 
 struct Run {
   double wall_s = 0, error_sq = 0, norm_sq = 0, energy_residual = 0, iterations = 0;
+  double moment_error_sq = 0, moment_norm_sq = 0, moments_force_error_sq = 0;  ///< update rows only
   int snapshots = 0;
   std::vector<double> clusters;
 };
@@ -89,14 +100,33 @@ magnetic::SlabEwaldSum<VA> slab(Index cells) {
   return magnetic::SlabEwaldSum<VA>{p};
 }
 
-/// The converged magnetic forces on a configuration (fresh, no warm start).
-std::vector<Vec3> reference_forces(const Particles& p, const Domain& box, const StepContext& ctx) {
+struct Reference {
+  std::vector<Vec3> force_N, moment_A_m2;
+};
+
+/// The converged magnetic forces and moments on a configuration (fresh, no warm start).
+Reference reference_solve(const Particles& p, const Domain& box, const StepContext& ctx) {
   static paper::MagneticsWith<magnetic::SlabEwaldSum<VA>> reference{
       magnetic::paper_magnets(Knobs{}.polarization_T), magnetic::LinearMagnetization{},
       magnetic::MutualSolverParameters{.relative_tolerance = 1e-12, .warm_start = false}, slab(128)};
   std::vector<Vec3> f(p.size(), Vec3::Zero()), t(p.size(), Vec3::Zero()), m(p.size(), Vec3::Zero());
   FieldOutput out{f, t, m, 0.0};
   reference.compute_field(p, box, ctx, out);
+  return {f, m};
+}
+
+/// The magnetic forces of the given moments on a configuration, evaluated as the reference does
+/// (128-cell table), without a solve: the applied field's and the pairs' with all images.
+std::vector<Vec3> forces_of_moments(const Particles& p, const Domain& box, const StepContext& ctx,
+                                    std::span<const Vec3> moment_A_m2) {
+  static magnetic::SlabEwaldSum<VA> sum = slab(128);
+  static const magnetic::CuboidMagnets magnets = magnetic::paper_magnets(Knobs{}.polarization_T);
+  std::vector<Vec3> f(p.size());
+  for (Index i = 0; i < p.size(); ++i) {
+    f[i] = constants::mu0 * (magnetic::field_and_gradient(magnets, p.position()[i]).grad_H_A_m2 * moment_A_m2[i]);
+  }
+  sum.prepare(p, box, ctx);
+  sum.add_forces(p, box, moment_A_m2, f, ctx);
   return f;
 }
 
@@ -171,13 +201,23 @@ Run run_sim(Sim sim, const paper::MagneticRecord& record, const Knobs& k, const 
     }
     if (s.step > 0 && s.step % measure_every == 0) {
       const StepContext ctx{s.time_s, k.time_step_s, s.step, &s.domain, &flags};
-      const auto ref = reference_forces(s.particles, s.domain, ctx);
+      const Reference solved = reference_solve(s.particles, s.domain, ctx);
+      const std::vector<Vec3>& ref = solved.force_N;
       std::vector<Vec3> applied;
       if constexpr (Update) {
         // A NearFieldUpdate: the held (or extrapolated) forces plus what it added at this step.
         applied = record.force_N;
-        const auto added = sim.forces().template get<7>().last_correction_N();
+        const auto& update = sim.forces().template get<7>();
+        const auto added = update.last_correction_N();
         for (std::size_t i = 0; i < applied.size(); ++i) applied[i] = sim.applied_slow_force_N(i) + added[i];
+        // The split: the run's moments, and the forces they alone would give.
+        const auto moments = update.updated_moments_A_m2();
+        const std::vector<Vec3> of_moments = forces_of_moments(s.particles, s.domain, ctx, moments);
+        for (std::size_t i = 0; i < ref.size(); ++i) {
+          r.moment_error_sq += (moments[i] - solved.moment_A_m2[i]).squaredNorm();
+          r.moment_norm_sq += solved.moment_A_m2[i].squaredNorm();
+          r.moments_force_error_sq += (of_moments[i] - ref[i]).squaredNorm();
+        }
       } else {
         applied = applied_forces(s, record, k);
       }
@@ -207,7 +247,8 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
                                            {.reach_gap_m = k.near_field_gap_m,
                                             .moment_sweeps = k.near_moment_sweeps,
                                             .continue_sweeps = k.continue_sweeps,
-                                            .moment_reach_gap_m = k.near_moment_gap_m},
+                                            .moment_reach_gap_m = k.near_moment_gap_m,
+                                            .far_field_interval_steps = k.far_field_interval},
                                            magnetic::paper_magnets(k.polarization_T)}),
                    record, k, o);
   }
@@ -330,6 +371,21 @@ std::vector<Setting> settings(bool more) {
                                      "um extrapolated slab table=32",
                  moment_gap, with(slab(32)), k});
   }
+  // The far field of the moments' change every L steps (the slow MutualDipoles' G times the
+  // change since the solve, into the update's rest field), extrapolated, 32-cell table.
+  // L = 0: the same without it (at K = 80, the paper scenes' default), for the time per step.
+  for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{
+           {80, 0}, {80, 4}, {80, 8}, {80, 16}, {80, 32}, {40, 0}, {40, 8}, {20, 0}, {20, 4}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = 20e-6;
+    k.near_moment_sweeps = 2;
+    k.extrapolate = true;
+    k.far_field_interval = far;
+    s.push_back({"far_field", "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
+                                  " steps extrapolated slab table=32",
+                 static_cast<double>(far), with(slab(32)), k});
+  }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
     k.time_step_s = dt;
@@ -406,13 +462,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::fprintf(csv, "knob,setting,value,seeds,window_ms,us_per_step,s_per_simulated_ms,rms_force_error,cluster_spread,"
-                    "cluster_spread_ratio,cluster_shift_ratio,energy_residual,cg_iterations\n");
+                    "cluster_spread_ratio,cluster_shift_ratio,energy_residual,cg_iterations,rms_moment_error,"
+                    "rms_force_error_of_moments\n");
   double reference_spread = 0.0;
   std::vector<double> reference_curve;
   for (const Setting& s : settings(o.more)) {
     if (!selected(o.knob, s.knob)) continue;
     std::vector<Run> runs;
-    double wall = 0, err = 0, norm = 0, energy = 0, iterations = 0;
+    double wall = 0, err = 0, norm = 0, energy = 0, iterations = 0, moment_err = 0, moment_norm = 0, moments_force_err = 0;
     int snapshots = 0;
     for (std::uint64_t seed = 1; seed <= o.seeds; ++seed) {
       Knobs k = s.knobs;
@@ -425,6 +482,9 @@ int main(int argc, char** argv) {
       energy += r.energy_residual / static_cast<double>(o.seeds);
       iterations += r.iterations;
       snapshots += r.snapshots;
+      moment_err += r.moment_error_sq;
+      moment_norm += r.moment_norm_sq;
+      moments_force_err += r.moments_force_error_sq;
       std::fprintf(stderr, "%-10s %-28s seed %llu: %.1f s\n", s.knob.c_str(), s.label.c_str(),
                    static_cast<unsigned long long>(seed), r.wall_s);
     }
@@ -439,10 +499,12 @@ int main(int argc, char** argv) {
     const double simulated_ms = o.window_ms * static_cast<double>(o.seeds);
     const double steps = simulated_ms * 1e-3 / s.knobs.time_step_s;
     const double ref_spread = reference_spread > 0 ? reference_spread : 1.0;  // counts are integers: 1 if the reference agrees exactly
-    std::fprintf(csv, "%s,%s,%g,%llu,%g,%.2f,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.2f\n", s.knob.c_str(), s.label.c_str(), s.value,
-                 static_cast<unsigned long long>(o.seeds), o.window_ms, 1e6 * wall / steps, wall / simulated_ms,
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::fprintf(csv, "%s,%s,%g,%llu,%g,%.2f,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.2f,%.4g,%.4g\n", s.knob.c_str(), s.label.c_str(),
+                 s.value, static_cast<unsigned long long>(o.seeds), o.window_ms, 1e6 * wall / steps, wall / simulated_ms,
                  norm > 0 ? std::sqrt(err / norm) : 0.0, spread, spread / ref_spread, shift / ref_spread, energy,
-                 snapshots > 0 ? iterations / snapshots : 0.0);
+                 snapshots > 0 ? iterations / snapshots : 0.0, moment_norm > 0 ? std::sqrt(moment_err / moment_norm) : nan,
+                 moment_norm > 0 && norm > 0 ? std::sqrt(moments_force_err / norm) : nan);
     std::fflush(csv);
   }
   std::fclose(csv);
