@@ -41,6 +41,7 @@ inline std::vector<std::pair<std::string, double>> physics_key(Scene scene, cons
           {"--magnetic-interval", static_cast<double>(c.magnetic_interval)},
           {"--near-field-reach", c.near_field_reach_m},
           {"--near-field-sweeps", static_cast<double>(c.near_field_sweeps)},
+          {"--near-field-far-interval", static_cast<double>(far_field_interval(c))},
           {"--magnetic-extrapolation", c.magnetic_extrapolation ? 1.0 : 0.0},
           {"--overlap-warning", c.max_overlap_warning},
           {"--stop-on-runaway", c.stop_on_runaway ? 1.0 : 0.0},

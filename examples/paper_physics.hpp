@@ -30,6 +30,7 @@
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -70,14 +71,20 @@ struct Config {
   /// mutual-dipole solve every `magnetic_interval` steps; in between, the moments and forces of
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
   /// `near_field_sweeps` Jacobi sweeps (continued from step to step), the rest extrapolated from
-  /// the last two solves. K = 80 with a 20 um reach and 2 sweeps has 0.68% RMS magnetic force
-  /// error in the formation window (K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20 with 20 um and
-  /// 2 sweeps: 0.23% at about twice the cost per step; docs/performance.md).
+  /// the last two solves, and every `near_field_far_interval` steps the far field of the moments'
+  /// change since the solve enters the update. K = 80 with a 20 um reach, 2 sweeps and the far
+  /// field every 16 steps has 0.46% RMS magnetic force error in the formation window (without the
+  /// far field, the default until 2026-12-20: 0.68%; K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20
+  /// with 20 um and 2 sweeps: 0.23% at about twice the cost per step; docs/performance.md).
   /// magnetic_extrapolation = false with near_field_reach_m = near_field_sweeps = 0 holds the
   /// forces between solves.
   std::uint64_t magnetic_interval = 80;  ///< steps between mutual-dipole solves
   double near_field_reach_m = 20e-6;     ///< surface gap of the pairs updated between solves [m]
   int near_field_sweeps = 2;             ///< Jacobi sweeps of their moments per step, [0, 16]
+  /// Every this many steps the far field of the moments' change since the solve enters the
+  /// update (NearFieldUpdateParameters::far_field_interval_steps; 0: off), in [0, 1e6] and
+  /// below magnetic_interval to be of use; -1 (the default): automatic, far_field_interval(c).
+  int near_field_far_interval = -1;
   /// Between solves the slow forces and the rest of the field are extrapolated along the line
   /// through the last two solves (integrate/slow_field_hold.hpp), instead of held.
   bool magnetic_extrapolation = true;
@@ -97,6 +104,15 @@ struct Config {
   static constexpr double friction = 0.5;
   static constexpr double cell_m = 1e-4;
 };
+
+/// The far-field interval L that `c` asks for: near_field_far_interval, or where it is -1, K / 5
+/// from K = 10 on (16 at the default K = 80; 4 at K = 20, 8 at K = 40: the points measured in
+/// docs/performance.md) and 0 (off) below, where a product every step or two costs more than
+/// it saves.
+inline int far_field_interval(const Config& c) {
+  if (c.near_field_far_interval >= 0) return c.near_field_far_interval;
+  return c.magnetic_interval >= 10 ? static_cast<int>(std::min<std::uint64_t>(c.magnetic_interval / 5, 1000000)) : 0;
+}
 
 inline Particles paper_particles(const Domain& box, std::uint64_t seed) {
   const std::vector<double> radii(Config::particles, Config::radius_m);
@@ -149,7 +165,9 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                                                             .check_every_steps = 10,
                                                             .contact_damping_N_s_m = Config::damping_N_s_m,
                                                             .contact_stiffness_N_m = c.contact_stiffness_N_m}},
-                        NearField{{.reach_gap_m = c.near_field_reach_m, .moment_sweeps = c.near_field_sweeps},
+                        NearField{{.reach_gap_m = c.near_field_reach_m,
+                                   .moment_sweeps = c.near_field_sweeps,
+                                   .far_field_interval_steps = far_field_interval(c)},
                                   magnetic::paper_magnets(c.polarization_T)}};
 
   Particles particles = paper_particles(box, c.seed);

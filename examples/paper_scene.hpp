@@ -154,6 +154,19 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
   app.add_option("--near-field-sweeps", c.near_field_sweeps,
                  "Jacobi sweeps of those moments per step (0 with --near-field-reach 0: forces held between solves)")
       ->check(integer_in(0, 16))->capture_default_str();
+  app.add_option("--near-field-far-interval", c.near_field_far_interval,
+                 "every this many steps between solves, the far field of the moments' change since the solve "
+                 "enters the near-field update (0: off; -1: K / 5 from K = 10 on, else off)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            if (text == "-1") return "";
+            std::string copy = text;
+            return integer_in(0, 1e6)(copy).empty()
+                       ? ""
+                       : "expected -1 (automatic) or a whole number >= 0 and <= 1000000, got '" + text + "'";
+          },
+          "INTEGER"))
+      ->capture_default_str();
   app.add_flag("--magnetic-extrapolation,!--no-magnetic-extrapolation", c.magnetic_extrapolation,
                "between solves, extrapolate the far magnetic forces and fields from the last two solves "
                "(default), or hold them (--no-magnetic-extrapolation)");
@@ -303,7 +316,7 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
       .set("scene", name(scene)).set("polarization_T", c.polarization_T).set("duration_s", c.duration_s)
       .set("time_step_s", c.time_step_s).set("steps", steps).set("snapshot_interval_s", c.snapshot_interval_s)
       .set("threads", c.threads).set("magnetic_interval_steps", c.magnetic_interval)
-      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("magnetic_extrapolation", c.magnetic_extrapolation).set("particles", Config::particles).set("radius_m", Config::radius_m)
+      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("near_field_far_interval", paper::far_field_interval(c)).set("magnetic_extrapolation", c.magnetic_extrapolation).set("particles", Config::particles).set("radius_m", Config::radius_m)
       .set("particle_density_kg_m3", Config::particle_density_kg_m3)
       .set("relative_permeability", Config::relative_permeability)
       .set("fluid_density_kg_m3", Config::fluid_density_kg_m3).set("viscosity_Pa_s", Config::viscosity_Pa_s)

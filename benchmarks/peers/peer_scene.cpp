@@ -27,11 +27,13 @@
 //   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
 //                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
 //                   K = 80 steps, the far part extrapolated and magnetic::NearFieldUpdate in
-//                   between: reach 20 um, 2 sweeps; 0.68% RMS force error in
-//                   docs/performance.md)
+//                   between: reach 20 um, 2 sweeps, the far field of the moments' change every
+//                   16 steps; 0.46% RMS force error in docs/performance.md)
+//   paper_no_far    the same without the far field of the moments' change (the default until
+//                   2026-12-20 13:40 UTC; 0.68%)
 //   paper_k20       the default until the extrapolation: K = 20 with the update, the slow forces
-//                   held between solves (0.33%)
-//   paper_held      the default before: K = 10, forces held between solves (2.1%)
+//                   held between solves (0.54%, first measured as 0.33%)
+//   paper_held      the default before: K = 10, forces held between solves (3.3%, first 2.1%)
 //   paper_k1        the full paper scene solved every step (K = 1)
 //   paper_update    K = 20 with the update (10 um, 4 sweeps, held), built as
 //                   benchmarks/paper_variant.hpp does (the speed-error harness's scene; the
@@ -133,14 +135,17 @@ magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetiza
       magnetic::paper_magnets(kPolarization_T), magnetic::LinearMagnetization{}, std::move(sum)};
 }
 
-/// The paper scene with `c`'s defaults, or with K = `interval` and the forces held between solves.
-double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0) {
+/// The paper scene with `c`'s defaults (`far`: with the far field of the moments' change), or
+/// with K = `interval` and the forces held between solves.
+double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0, bool far = true) {
   Config c;
   c.seed = seed;
+  if (!far) c.near_field_far_interval = 0;
   if (interval > 0) {
     c.magnetic_interval = interval;
     c.near_field_reach_m = 0.0;
     c.near_field_sweeps = 0;
+    c.near_field_far_interval = 0;
     c.magnetic_extrapolation = false;
   }
   c.polarization_T = kPolarization_T;
@@ -155,6 +160,7 @@ double paper_k20_held(std::uint64_t steps, std::uint64_t seed) {
   c.magnetic_interval = 20;
   c.near_field_reach_m = 10e-6;
   c.near_field_sweeps = 4;
+  c.near_field_far_interval = 0;
   c.magnetic_extrapolation = false;
   c.polarization_T = kPolarization_T;
   auto sim = paper::make_simulation(paper::Scene::chain_formation, c, fluid::StillFluid{});
@@ -204,6 +210,7 @@ int main(int argc, char** argv) {
                     fixed_dipoles(magnetic::SlabEwaldSum<magnetic::PointDipole>{}));
     }
     if (mode == "paper") us = paper_scene(steps, seed);
+    if (mode == "paper_no_far") us = paper_scene(steps, seed, 0, false);
     if (mode == "paper_held") us = paper_scene(steps, seed, 10);
     if (mode == "paper_k20") us = paper_k20_held(steps, seed);
     if (mode == "paper_k1") us = paper_scene(steps, seed, 1);

@@ -40,6 +40,7 @@ void check_accepted(const paper::RunConfig& c, paper::Scene scene) {
   require(std::isfinite(c.near_field_reach_m) && c.near_field_reach_m >= 0 && c.near_field_reach_m <= paper::Config::cell_m,
           "near-field reach in [0, cell]");
   require(c.near_field_sweeps >= 0 && c.near_field_sweeps <= 16, "near-field sweeps in [0, 16]");
+  require(c.near_field_far_interval >= -1 && c.near_field_far_interval <= 1000000, "near-field far interval in [-1, 1e6]");
   require(std::isfinite(c.max_overlap_warning) && c.max_overlap_warning > 0 && c.max_overlap_warning <= 1,
           "overlap warning in (0, 1]");
   require(std::isfinite(c.checkpoint_interval_s) && c.checkpoint_interval_s >= 0, "checkpoint interval >= 0");

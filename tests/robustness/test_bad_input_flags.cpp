@@ -82,6 +82,7 @@ TEST_CASE("paper flags: every bad value is exit status 2 with a line naming flag
       {with_output({"--near-field-reach", "1"}), {"--near-field-reach", "1", ">= 0 and <= 0.0001"}},
       {with_output({"--near-field-sweeps", "17"}), {"--near-field-sweeps", "17", ">= 0 and <= 16"}},
       {with_output({"--near-field-sweeps", "2.5"}), {"--near-field-sweeps", "'2.5'", "a whole number >= 0"}},
+      {with_output({"--near-field-far-interval", "-8"}), {"--near-field-far-interval", "'-8'", "-1 (automatic) or a whole number >= 0"}},
       {with_output({"--magnetic-extrapolation=maybe"}), {"--magnetic-extrapolation", "maybe", "true or false"}},
       {with_output({"--contact-stiffness", "-3"}), {"--contact-stiffness", "-3", "> 0"}},
       {with_output({"--contact-stiffness", "NaN"}), {"--contact-stiffness", "'NaN'", "expected a number"}},
