@@ -35,6 +35,12 @@
 
 namespace mrfluid {
 
+/// A fast field policy that reads the slow field policy Q's state (Simulation::follow_slow_policies;
+/// NearFieldUpdate takes the MutualDipoles' Sum). A named concept rather than a requires-expression
+/// in place: clang 14 evaluates the latter wrongly inside the Simulation's generic lambdas.
+template <class P, class Q>
+concept FollowsSlow = requires(P& p, Q& q) { p.follow_slow(q); };
+
 /// Marks a field policy as slow for multiple time stepping (SimulationOptions::slow_interval_steps):
 /// `Forces<..., Slow<magnetic::MutualDipoles<...>>>`. Everything else is P's own.
 template <class P>
@@ -329,7 +335,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     forces_.for_each([&](auto& q, auto index) {
       using Q = std::decay_t<decltype(q)>;
       if constexpr (decltype(index)::value < Position && FieldForce<Q> && time_scale_of<Q>() == TimeScale::slow &&
-                    requires { p.follow_slow(q); }) {
+                    FollowsSlow<P, Q>) {
         p.follow_slow(q);
       }
     });
