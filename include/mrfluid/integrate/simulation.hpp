@@ -36,10 +36,20 @@
 namespace mrfluid {
 
 /// A fast field policy that reads the slow field policy Q's state (Simulation::follow_slow_policies;
-/// NearFieldUpdate takes the MutualDipoles' Sum). A named concept rather than a requires-expression
-/// in place: clang 14 evaluates the latter wrongly inside the Simulation's generic lambdas.
+/// NearFieldUpdate takes the MutualDipoles' Sum).
 template <class P, class Q>
 concept FollowsSlow = requires(P& p, Q& q) { p.follow_slow(q); };
+
+namespace detail {
+/// p.follow_slow(q) as a call that depends on both types: written in place inside the
+/// Simulation's generic lambda, where p's type is already fixed, clang 14 looks the member up
+/// (and fails for every other policy) even in a discarded `if constexpr` branch.
+template <class P, class Q>
+  requires FollowsSlow<P, Q>
+void follow_slow(P& p, Q& q) {
+  p.follow_slow(q);
+}
+}  // namespace detail
 
 /// Marks a field policy as slow for multiple time stepping (SimulationOptions::slow_interval_steps):
 /// `Forces<..., Slow<magnetic::MutualDipoles<...>>>`. Everything else is P's own.
@@ -336,7 +346,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       using Q = std::decay_t<decltype(q)>;
       if constexpr (decltype(index)::value < Position && FieldForce<Q> && time_scale_of<Q>() == TimeScale::slow &&
                     FollowsSlow<P, Q>) {
-        p.follow_slow(q);
+        detail::follow_slow(p, q);
       }
     });
   }
