@@ -14,7 +14,8 @@
 // moments every step (continue_sweeps off); the update's sweeps within a shorter moment reach
 // than its forces (NearFieldUpdateParameters::moment_reach_gap_m); the update with the far
 // field of the moments' change every L steps (NearFieldUpdateParameters::
-// far_field_interval_steps, knob far_field, value L); dt.
+// far_field_interval_steps, knob far_field, value L), and the same with the far pairs' forces
+// kept at the solve's (NearFieldUpdateParameters::far_forces off, knob far_forces); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -44,7 +45,7 @@
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
-//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|dt[,...]]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|far_forces|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more] [--snapshots 25]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
@@ -248,7 +249,8 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
                                             .moment_sweeps = k.near_moment_sweeps,
                                             .continue_sweeps = k.continue_sweeps,
                                             .moment_reach_gap_m = k.near_moment_gap_m,
-                                            .far_field_interval_steps = k.far_field_interval},
+                                            .far_field_interval_steps = k.far_field_interval,
+                                            .far_forces = k.far_forces},
                                            magnetic::paper_magnets(k.polarization_T)}),
                    record, k, o);
   }
@@ -384,6 +386,20 @@ std::vector<Setting> settings(bool more) {
     k.far_field_interval = far;
     s.push_back({"far_field", "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
                                   " steps extrapolated slab table=32",
+                 static_cast<double>(far), with(slab(32)), k});
+  }
+  // The same with the far forces kept at the solve's (far_forces = false), the rows of the
+  // far-field knob before 2026-12-20's second session.
+  for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 16}, {40, 8}, {20, 4}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = 20e-6;
+    k.near_moment_sweeps = 2;
+    k.extrapolate = true;
+    k.far_field_interval = far;
+    k.far_forces = false;
+    s.push_back({"far_forces", "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
+                                   " steps without its forces extrapolated slab table=32",
                  static_cast<double>(far), with(slab(32)), k});
   }
   for (const double dt : {5e-8, 2e-7}) {

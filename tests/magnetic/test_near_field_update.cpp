@@ -476,6 +476,98 @@ TEST_CASE("near-field update: the far field of the moments' change converges the
   }
 }
 
+namespace {
+/// As far_run, every step, with or without the far forces: the last step's added forces and the
+/// updated moments of the last two steps (the product's moments are the step before's).
+struct FarForceRun {
+  std::vector<Vec3> correction, moment, previous_moment;
+};
+FarForceRun far_force_run(Solve& solve, bool far_forces, int steps) {
+  Particles before = configuration(false), after = configuration(true);
+  const Evaluation held = evaluate(solve, before);
+  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+  Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 1, .far_forces = far_forces},
+                LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.follow_slow(solve);
+  update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  FarForceRun run;
+  for (int step = 1; step <= steps; ++step) {
+    run.previous_moment = run.moment;
+    update.follow_slow(solve);
+    update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+    run.moment.assign(update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end());
+  }
+  run.correction.assign(update.last_correction_N().begin(), update.last_correction_N().end());
+  CHECK(flags.size() == 0);
+  return run;
+}
+}  // namespace
+
+TEST_CASE("near-field update: the far forces follow the moments' change (far_forces)") {
+  // The added forces, rebuilt here from their definition with the isolated sum's own force pass
+  // and the kernel: each near pair's change at its current separation, the applied field's on
+  // the moment's change, and with far_forces the far pairs' change for the product's moments m'
+  // (the step before's) at the solve's positions,
+  //   F_sum(m', x^0) - F_sum(m^0, x^0) - sum_near [F_ij(m', r^0) - F_ij(m^0, r^0)].
+  Solve solve = converged();
+  const Particles before = configuration(false), after = configuration(true);
+  const Evaluation held = evaluate(solve, before);
+  const Index n = before.size();
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 1e-7, 0, &kOpen, &flags};
+  auto pair_force = [](const Particles& p, Index i, Index j, const std::vector<Vec3>& m) {
+    const Vec3 d = p.position()[j] - p.position()[i];
+    const double r = d.norm();
+    return VA{}.coupling(r, kA, kA).force_on_i(d / r, r, m[i], m[j]);
+  };
+  auto near = [&](Index i, Index j) { return (before.position()[j] - before.position()[i]).norm() - 2 * kA < 0.7 * kA; };
+  auto sum_forces = [&](const std::vector<Vec3>& m) {
+    IsolatedSum<VA> sum;
+    sum.prepare(before, kOpen, ctx);
+    std::vector<Vec3> f(n, Vec3::Zero());
+    static_cast<void>(sum.add_forces(before, kOpen, m, f, ctx));
+    return f;
+  };
+  const Mat3 gradient = LinearField{}.grad_H(Vec3::Zero());
+  double largest_far = 0.0;
+  for (const bool far_forces : {false, true}) {
+    CAPTURE(far_forces);
+    const FarForceRun run = far_force_run(solve, far_forces, 6);
+    std::vector<Vec3> expected(n, Vec3::Zero());
+    for (Index i = 0; i < n; ++i) expected[i] = constants::mu0 * gradient * (run.moment[i] - held.moment[i]);
+    const std::vector<Vec3> now = sum_forces(run.previous_moment), then = sum_forces(held.moment);
+    for (Index i = 0; i < n; ++i) {
+      if (!far_forces) continue;
+      expected[i] += now[i] - then[i];
+      largest_far = std::max(largest_far, (now[i] - then[i]).norm());
+    }
+    for (Index i = 0; i < n; ++i) {
+      for (Index j = i + 1; j < n; ++j) {
+        if (!near(i, j)) continue;
+        Vec3 change = pair_force(after, i, j, run.moment) - pair_force(before, i, j, held.moment);
+        if (far_forces) change -= pair_force(before, i, j, run.previous_moment) - pair_force(before, i, j, held.moment);
+        expected[i] += change;
+        expected[j] -= change;
+      }
+    }
+    double scale = 0.0;
+    Vec3 total = Vec3::Zero();
+    for (Index i = 0; i < n; ++i) {
+      scale = std::max(scale, held.force[i].norm());
+      total += run.correction[i] - constants::mu0 * gradient * (run.moment[i] - held.moment[i]);
+    }
+    for (Index i = 0; i < n; ++i) CHECK((run.correction[i] - expected[i]).norm() <= 1e-10 * scale);
+    CHECK(total.norm() <= 1e-12 * scale);  // the pair terms conserve momentum
+  }
+  // The far part is not negligible here (so the check above tests it).
+  CHECK(largest_far > 1e-4 * std::abs(held.force[0].norm()));
+  CHECK_FALSE(flags.has_error());
+}
+
 TEST_CASE("near-field update: a Simulation hands it the slow MutualDipoles that comes before it") {
   // K = 5 with the slow forces extrapolated, 12 steps of the free chain: the far field changes
   // the moments (L = 1 against L = 0); with the update before the MutualDipoles in the force set

@@ -351,3 +351,69 @@ TEST_CASE("Slab Ewald dense product: a repeated product and one after a new prep
   for (Index i = 0; i < p.size(); ++i) CHECK(moved[i] == fresh_field[i]);
   CHECK((moved[7] - other[7]).norm() > 1e-3 * other[7].norm());
 }
+
+TEST_CASE("Slab Ewald dense force pass: stored pair gradients against the pair-by-pair pass") {
+  // The dense force pass contracts each pair's stored force gradient (the kernel's less grad R);
+  // the pass above dense_max_particles evaluates the kernel and grad R for every pair. Both
+  // kernels, with some spheres in overlap (where the volume-averaged kernel leaves the point
+  // dipole's, and a pair whose kernel gradient is not fully symmetric keeps the pair-by-pair
+  // evaluation): the same forces and energy to rounding, and the forces sum to zero.
+  Particles p = slab_particles(30, 5);
+  for (const Index i : {Index{2}, Index{9}, Index{17}}) {  // partners in overlap: centre gaps 1.2 a and 1.9 a
+    const Vec3 x = p.position()[i] + Vec3(i == 2 ? 1.2 * kA : 1.9 * kA, 0.0, 0.0);
+    add(p, x);
+  }
+  std::vector<Vec3> m(p.size());
+  for (Index i = 0; i < p.size(); ++i) m[i] = Vec3(2e-10 * std::sin(0.3 * i), 1e-10 * std::cos(1.7 * i), 3e-9 + 1e-10 * i);
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 0.0, 0, &kSlab, &flags};
+  auto compare = [&](auto dense, auto pairwise) {
+    dense.prepare(p, kSlab, ctx);
+    pairwise.prepare(p, kSlab, ctx);
+    std::vector<Vec3> f_dense(p.size(), Vec3::Zero()), f_pairwise(p.size(), Vec3::Zero());
+    const double e_dense = dense.add_forces(p, kSlab, m, f_dense, ctx);
+    const double e_pairwise = pairwise.add_forces(p, kSlab, m, f_pairwise, ctx);
+    double scale = 0.0, difference = 0.0;
+    Vec3 total = Vec3::Zero();
+    for (Index i = 0; i < p.size(); ++i) {
+      scale = std::max(scale, f_pairwise[i].norm());
+      difference = std::max(difference, (f_dense[i] - f_pairwise[i]).norm());
+      total += f_dense[i];
+    }
+    CHECK(scale > 0.0);
+    CHECK(difference <= 1e-12 * scale);
+    CHECK(total.norm() <= 1e-12 * scale);
+    CHECK(e_dense == rel(e_pairwise, 1e-12));
+  };
+  SlabEwaldParameters pairwise_parameters;
+  pairwise_parameters.dense_max_particles = 0;
+  compare(SlabEwaldSum<VolumeAveragedDipole>{}, SlabEwaldSum<VolumeAveragedDipole>(pairwise_parameters));
+  compare(SlabEwaldSum<PointDipole>{}, SlabEwaldSum<PointDipole>(pairwise_parameters));
+  CHECK_FALSE(flags.has_error());
+}
+
+TEST_CASE("kernel_force_gradient: the pair force as a symmetric gradient where the kernel allows it") {
+  // mu0 D : m_i m_j against the kernel's own force_on_i, for point dipoles at any distance and
+  // for volume-averaged spheres out of contact; in overlap it either agrees too or declines.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int declined = 0, overlapping = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
+    const Vec3 mi(g(rng), g(rng), g(rng)), mj(g(rng), g(rng), g(rng));
+    const double r = kA * (0.2 + 0.02 * trial);  // 0.2 a ... 4.2 a
+    for (const DipoleCoupling c : {PointDipole{}.coupling(r, kA, kA), VolumeAveragedDipole{}.coupling(r, kA, kA)}) {
+      const Vec3 expected = c.force_on_i(n, r, mi, mj);
+      TensorGradient d;
+      if (kernel_force_gradient(c, n, r, d)) {
+        CHECK((d.force_on_i(mi, mj) - expected).norm() <= 1e-12 * (std::abs(c.isotropic_slope_per_m4) + std::abs(c.axial_slope_per_m4)) *
+                                                          constants::mu0 * mi.norm() * mj.norm() * 10.0);
+      } else {
+        ++declined;
+        CHECK(r < 2 * kA);  // only where the volume-averaged kernel leaves the point dipole's
+      }
+    }
+    overlapping += r < 2 * kA;
+  }
+  MESSAGE("declined " << declined << " of the " << overlapping << " overlapping volume-averaged pairs");
+}

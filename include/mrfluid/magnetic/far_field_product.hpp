@@ -19,13 +19,14 @@
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/dipole_sum.hpp"
 
+#include <algorithm>
 #include <span>
 #include <vector>
 
 namespace mrfluid::magnetic::detail {
 
-/// A non-owning handle on a Sum's `apply` (and `prepare`, for after a checkpoint's load, which
-/// does not store the Sum's set-up), set for one evaluation (NearFieldUpdate::follow_slow) and
+/// A non-owning handle on a Sum's `apply` and `add_forces` (and `prepare`, for after a
+/// checkpoint's load, which does not store the Sum's set-up), set for one evaluation (NearFieldUpdate::follow_slow) and
 /// cleared after it, so that a copied or moved Simulation never calls through a stale one.
 class FieldProduct {
  public:
@@ -38,11 +39,22 @@ class FieldProduct {
     prepare_ = [](void* s, const Particles& p, const Domain& d, const StepContext& ctx) {
       static_cast<S*>(s)->prepare(p, d, ctx);
     };
+    // A Sum that can skip the energy (SlabEwaldSum's dense product) does.
+    add_forces_ = [](const void* s, const Particles& p, const Domain& d, std::span<const Vec3> m, std::span<Vec3> f,
+                     const StepContext& ctx) {
+      const S& bound = *static_cast<const S*>(s);
+      if constexpr (requires { bound.add_forces_without_energy(p, d, m, f, ctx); }) {
+        bound.add_forces_without_energy(p, d, m, f, ctx);
+      } else {
+        static_cast<void>(bound.add_forces(p, d, m, f, ctx));
+      }
+    };
   }
   void reset() noexcept {
     sum_ = nullptr;
     apply_ = nullptr;
     prepare_ = nullptr;
+    add_forces_ = nullptr;
   }
   /// The Sum set up again for these (the last solve's) positions.
   void prepare(const Particles& particles, const Domain& domain, const StepContext& ctx) const {
@@ -54,11 +66,19 @@ class FieldProduct {
                   std::span<Vec3> field_A_m) const {
     apply_(sum_, particles, domain, moment_A_m2, field_A_m);
   }
+  /// force[i] = the Sum's force on i for these moments [N] (overwrites)
+  void forces(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+              std::span<Vec3> force_N, const StepContext& ctx) const {
+    std::fill(force_N.begin(), force_N.end(), Vec3::Zero());
+    add_forces_(sum_, particles, domain, moment_A_m2, force_N, ctx);
+  }
 
  private:
   void* sum_ = nullptr;
   void (*apply_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<Vec3>) = nullptr;
   void (*prepare_)(void*, const Particles&, const Domain&, const StepContext&) = nullptr;
+  void (*add_forces_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<Vec3>,
+                      const StepContext&) = nullptr;
 };
 
 /// H_far of the change `change_A_m2` into `field_A_m` (resized), the sweep pairs being the first
@@ -78,6 +98,42 @@ void far_field_of_change(const FieldProduct& product, const Particles& particles
     const Vec3 unit = p.reference_separation_m / r;
     field_A_m[p.i] -= c.field(unit, change_A_m2[p.j]);
     field_A_m[p.j] -= c.field(unit, change_A_m2[p.i]);
+  }
+}
+
+}  // namespace mrfluid::magnetic::detail
+
+namespace mrfluid::magnetic::detail {
+
+/// The change of the far pairs' and images' forces [N] when the moments go from `reference` to
+/// `moment` at the solve's positions (the Sum's force pass, exact for its bilinear forces, less
+/// every near pair's force change at its recorded separation, which the update follows itself),
+///
+///     dF_far,i = F_sum,i(m) - F_sum,i(m_ref) - sum_{j near i} [F_ij(m_i, m_j, r^0_ij) - F_ij(m_ref,i, m_ref,j, r^0_ij)],
+///
+/// into `force_change_N` (resized); `reference_force_N` = F_sum(m_ref), and `scratch` holds
+/// F_sum(m). The pair terms cancel in pairs: the change conserves momentum.
+template <class Pair, DipoleKernel Kernel>
+void far_force_of_change(const FieldProduct& product, const Particles& particles, const Domain& domain,
+                         const StepContext& ctx, std::span<const Pair> pairs, const Kernel& kernel,
+                         std::span<const Vec3> moment_A_m2, std::span<const Vec3> reference_A_m2,
+                         std::span<const Vec3> reference_force_N, std::vector<Vec3>& scratch,
+                         std::vector<Vec3>& force_change_N) {
+  const Index n = particles.size();
+  scratch.resize(n);
+  product.forces(particles, domain, moment_A_m2, scratch, ctx);
+  force_change_N.resize(n);
+  for (Index i = 0; i < n; ++i) force_change_N[i] = scratch[i] - reference_force_N[i];
+  const auto a = particles.radius();
+  for (const Pair& p : pairs) {
+    const double r = p.reference_separation_m.norm();
+    if (!(r > 0.0)) continue;
+    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
+    const Vec3 unit = p.reference_separation_m / r;
+    const Vec3 change = c.force_on_i(unit, r, moment_A_m2[p.i], moment_A_m2[p.j]) -
+                        c.force_on_i(unit, r, reference_A_m2[p.i], reference_A_m2[p.j]);
+    force_change_N[p.i] -= change;
+    force_change_N[p.j] += change;
   }
 }
 

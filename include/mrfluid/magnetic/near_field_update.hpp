@@ -67,16 +67,25 @@
 /// only the part due to the motion: at each solve the moments' part of its change since the solve
 /// before, the far field of m^0 - m^(-1) with the new G, is taken out. So L must be below K: an
 /// interval without a product is worse than L = 0, and the first solve after one warns (once).
+/// With `far_forces` (the default when L > 0) the far pairs' and images' forces follow the same
+/// change at each product: the Sum's force pass at the solve's positions for the last step's
+/// moments, less its pass for m^0 (at the solve) and less every near pair's change at r^0
+/// (far_field_product.hpp); the difference is held until the next product, and with the forces
+/// extrapolated its moments' part at each solve (for m^0 - m^(-1)) joins the share of the
+/// extrapolation this policy follows. In the paper scene it takes the K = 80 error from 4.6e-3
+/// to 3.6e-3 (docs/performance.md).
 /// G comes from the slow MutualDipoles through `follow_slow`, which a Simulation calls before
 /// each evaluation when the MutualDipoles comes earlier in its force set (a caller that drives
 /// the policy by hand calls it before each compute_field); L > 0 without it is refused. The
 /// cost, every L steps and once more at each solve: one product with G (dense; at 362 particles
 /// ~0.4 ms on one thread of the machine of 2026-12-20) and a loop over the sweep pairs (~0.17 ms
-/// for the paper scene's ~6.5 k at a 20 um reach).
+/// for the paper scene's ~6.5 k at a 20 um reach); with far_forces, one force pass of the Sum
+/// more (~1.1 ms with SlabEwaldSum's stored pair gradients) and a kernel evaluation per near
+/// pair, and two more passes at each solve.
 ///
 /// What stays lagged: the far pairs' response to the near block's change of moments (a contact
 /// that snaps shut changes its moments by percents within a few steps, and that is not on a line
-/// through the solves: in their forces always, in the moments unless L > 0), without
+/// through the solves) unless L > 0, and between products then; without
 /// extrapolation the far pairs and the other periodic images (the smooth part of the slab sum,
 /// with the slab's demagnetization) in H_rest and their forces, the
 /// change of G along the path, and pairs that came within reach after the solve (they are taken
@@ -92,7 +101,7 @@
 /// moment_reach_gap_m in [0, reach_gap_m], or < 0 (the default) for the whole reach: only the
 /// near pairs within it enter the sweeps (the others' fields on the moments stay at the
 /// solve's, in H_rest), while every near pair's force follows; far_field_interval_steps in
-/// [0, 1e6] (0, the default: off).
+/// [0, 1e6] (0, the default: off); far_forces (true).
 /// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
 /// fields per pair of the sweeps and sweep; O(N) besides. The loops are in near_block.hpp: by
 /// pairs on one thread below 2048 particles, gathered per particle on the OpenMP threads from
@@ -183,9 +192,10 @@ class NearFieldUpdate {
       }
       warned_since_solve_ = false;
       steps_since_solve_ = 0;
-      record(particles, domain);
+      record(particles, domain, ctx);
       updated_ = held_;
       far_field_.assign(n, Vec3::Zero());
+      far_force_.clear();
       return;
     }
     ++steps_since_solve_;
@@ -228,9 +238,18 @@ class NearFieldUpdate {
           std::copy(solve_position_.begin(), solve_position_.end(), solve_particles_.position().begin());
           solve_particles_valid_ = true;
           far_product_.prepare(solve_particles_, domain, ctx);
+          solve_sum_force_.clear();  // F_sum(m^0) again below
         }
         detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
                                     kernel_, change_, far_field_);
+        if (parameters_.far_forces) {
+          if (solve_sum_force_.size() != n) {  // after a checkpoint's load
+            solve_sum_force_.resize(n);
+            far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
+          }
+          detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, std::span<const NearFieldPair>(pairs_), kernel_,
+                                      updated_, held_, solve_sum_force_, sum_force_, far_force_);
+        }
       }
       if (far_field_.size() == n) {
         for (Index i = 0; i < n; ++i) moved_field_[i] += far_field_[i];
@@ -274,6 +293,9 @@ class NearFieldUpdate {
     }
     // Each pair's force change into correction_, then the applied field's on each moment.
     out.stored_energy_J = block_.add_force_changes(updated_, held_, correction_, threads);
+    if (far_force_.size() == n) {
+      for (Index i = 0; i < n; ++i) correction_[i] += far_force_[i];
+    }
     for (Index i = 0; i < n; ++i) {
       correction_[i] += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
       out.force_N[i] += correction_[i];
@@ -306,6 +328,7 @@ class NearFieldUpdate {
     out.write(ids_);
     out.write(steps_since_solve_);
     out.write(far_field_);
+    out.write(far_force_);
   }
   void load(InArchive& in) {
     in.read(pairs_);
@@ -325,6 +348,7 @@ class NearFieldUpdate {
     in.read(ids_);
     in.read(steps_since_solve_);
     in.read(far_field_);
+    in.read(far_force_);
     solve_particles_valid_ = false;
     idle_ = nothing_to_update();
     set_block();
@@ -332,7 +356,7 @@ class NearFieldUpdate {
 
  private:
   /// At a solve: the held moments, the near pairs and the rest of each particle's field.
-  void record(const Particles& particles, const Domain& domain) {
+  void record(const Particles& particles, const Domain& domain, const StepContext& ctx) {
     const Index n = particles.size();
     const auto x = particles.position();
     const auto a = particles.radius();
@@ -364,6 +388,11 @@ class NearFieldUpdate {
     if (parameters_.far_field_interval_steps > 0) {
       solve_particles_ = particles;
       solve_particles_valid_ = true;
+      solve_sum_force_.clear();
+      if (parameters_.far_forces) {  // F_sum(m^0) at the solve, the far forces' reference
+        solve_sum_force_.resize(n);
+        far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
+      }
     }
     pairs_.clear();
     idle_ = nothing_to_update();
@@ -389,7 +418,7 @@ class NearFieldUpdate {
     }
     set_block();
     has_rates_ = previous;
-    if (previous) record_changes(particles, domain);
+    if (previous) record_changes(particles, domain, ctx);
   }
 
   /// The near pairs' ends, solve forces and energies for the per-step loops (near_block.hpp).
@@ -406,7 +435,7 @@ class NearFieldUpdate {
   /// particle's rest of the field less the applied field (the particles' own field; the applied
   /// one is followed along the gradient), and each particle's force of the near pairs and the
   /// applied field (the share of the slow forces that this policy follows itself).
-  void record_changes(const Particles& particles, const Domain& domain) {
+  void record_changes(const Particles& particles, const Domain& domain, const StepContext& ctx) {
     const Index n = particles.size();
     const auto a = particles.radius();
     rest_field_change_.resize(n);
@@ -441,6 +470,13 @@ class NearFieldUpdate {
       detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
                                   kernel_, change_, far_field_);
       for (Index i = 0; i < n; ++i) rest_field_change_[i] -= far_field_[i];
+      // ... and with far_forces, the far forces' moments' part, F_far(m^0) - F_far(m^(-1)),
+      // joins the share of the extrapolation that this policy follows.
+      if (parameters_.far_forces) {
+        detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, std::span<const NearFieldPair>(pairs_), kernel_,
+                                    previous_moment_, held_, solve_sum_force_, sum_force_, far_force_);
+        for (Index i = 0; i < n; ++i) followed_force_change_[i] -= far_force_[i];
+      }
     }
   }
 
@@ -502,6 +538,9 @@ class NearFieldUpdate {
   bool warned_interval_ = false;       ///< L >= K was reported
   std::vector<Vec3> far_field_;        ///< H_far of m - m^0 at the last product [A/m]
   std::vector<Vec3> change_;           ///< scratch: a change of moments [A m^2]
+  std::vector<Vec3> far_force_;        ///< dF_far of m - m^0 at the last product [N] (far_forces)
+  std::vector<Vec3> solve_sum_force_;  ///< F_sum(m^0) at the solve [N] (far_forces)
+  std::vector<Vec3> sum_force_;        ///< scratch: F_sum of the product's moments [N]
   /// The particles at the solve's positions, for G at those positions with any Sum (one that
   /// keeps a dense matrix ignores them); rebuilt from solve_position_ after a load.
   Particles solve_particles_;

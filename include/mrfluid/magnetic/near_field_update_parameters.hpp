@@ -28,6 +28,10 @@ struct NearFieldUpdateParameters {
   /// (G of the slow MutualDipoles times it, less the sweep pairs' share) enters the moments'
   /// rest field, in [0, 1e6]; 0: never (the far pairs and images keep the solve's field).
   int far_field_interval_steps = 0;
+  /// With far_field_interval_steps > 0: at each of those steps the far pairs' and images'
+  /// forces follow the moments' change too (the Sum's force pass at the solve's positions, less
+  /// the near pairs' share; true), or keep the solve's (false).
+  bool far_forces = true;
 
   void validate() const {
     require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);

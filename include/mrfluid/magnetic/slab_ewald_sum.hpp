@@ -16,9 +16,10 @@
 /// R is evaluated from a trilinear table (slab_ewald_table.hpp, built once per lattice in
 /// `prepare`) or, with `table_cells_per_period = 0`, by the direct Ewald sum for every pair (the
 /// slow reference). For N <= `dense_max_particles`, `prepare` assembles G once per evaluation
-/// (72 N^2 bytes) together with grad R of every pair (40 N^2 bytes), `apply` is a dense symmetric
-/// product and the force pass contracts the stored gradients; above, every call recomputes every
-/// pair. Particles are taken in order of height (table locality), and G is stored in that order
+/// (72 N^2 bytes) together with every pair's force gradient (the kernel's less grad R, 40 N^2
+/// bytes), `apply` is a dense symmetric product and the force pass contracts the stored gradients
+/// (the kernel is evaluated again only for a pair whose kernel gradient is not fully symmetric,
+/// e.g. overlapping spheres); above, every call recomputes every pair. Particles are taken in order of height (table locality), and G is stored in that order
 /// (its columns are written contiguously; dense_interaction_matrix.hpp holds it and does the
 /// product). N = 362: 8.6 ms per whole field evaluation against
 /// 6.2 ms for IsolatedSum (before the float table and threads; docs/parallel.md).
@@ -122,7 +123,7 @@ class SlabEwaldSum {
     const auto z = particles.position();
     std::sort(order_.begin(), order_.end(), [&](Index u, Index v) { return z[u].z() < z[v].z(); });
     if (n <= parameters_.dense_max_particles) {
-      build(particles, dense_.write(order_), &pair_gradient_);
+      build(particles, dense_.write(order_), &pair_gradient_, &generic_pair_);
       dense_valid_ = true;
     }
   }
@@ -179,9 +180,48 @@ class SlabEwaldSum {
     }
   }
 
-  double add_forces(const Particles& particles, const Domain& /*domain*/,
-                    std::span<const Vec3> moment_A_m2, std::span<Vec3> force_N,
-                    const StepContext& ctx) const noexcept {
+  double add_forces(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+                    std::span<Vec3> force_N, const StepContext& ctx) const noexcept {
+    return force_pass(particles, domain, moment_A_m2, force_N, ctx, true);
+  }
+  /// add_forces without the energy, whose dense product (-(mu0/2) m . G m) costs as much as a
+  /// field `apply` (NearFieldUpdate's far forces use it).
+  void add_forces_without_energy(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+                                 std::span<Vec3> force_N, const StepContext& ctx) const noexcept {
+    static_cast<void>(force_pass(particles, domain, moment_A_m2, force_N, ctx, false));
+  }
+
+  /// The smooth part R(d) of the lattice tensor (and its gradient when `gradient` is not null)
+  /// at a minimum-image separation d, as this sum evaluates it (table or direct). Valid after
+  /// `prepare` on a slab domain.
+  void smooth(const Vec3& d, Mat3& tensor, TensorGradient* gradient) const noexcept {
+    if (lattice_->table) {
+      if (gradient != nullptr) {
+        lattice_->table->tensor_and_gradient(d, tensor, *gradient);
+      } else {
+        tensor = lattice_->table->tensor(d);
+      }
+    } else {
+      lattice_->ewald.remainder(d, tensor, gradient);
+    }
+  }
+  /// grad R(d) [1/m^4] at a minimum-image separation d (valid after `prepare`).
+  [[nodiscard]] TensorGradient smooth_gradient(const Vec3& d) const noexcept {
+    if (lattice_->table) return lattice_->table->gradient(d);
+    Mat3 t;
+    TensorGradient g;
+    lattice_->ewald.remainder(d, t, &g);
+    return g;
+  }
+  /// G_ii = sum'_n T(n) [1/m^3] (valid after `prepare`).
+  [[nodiscard]] Mat3 self_tensor() const noexcept {
+    return lattice_ ? lattice_->self : Mat3::Zero();
+  }
+
+ private:
+  /// The force pass (add_forces), with the dense mode's energy product only when `with_energy`.
+  double force_pass(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> moment_A_m2,
+                    std::span<Vec3> force_N, const StepContext& ctx, bool with_energy) const noexcept {
     if (!valid_ || !lattice_) return 0.0;
     const auto x = particles.position();
     const auto a = particles.radius();
@@ -209,9 +249,15 @@ class SlabEwaldSum {
         for (Index oj = oi + 1; oj < n; ++oj) {
           const Index j = order_[oj];
           const Vec3& mj = moment_A_m2[j];
+          const std::size_t this_pair = pair++;
+          if (dense_valid_ && !generic_pair_[this_pair]) {  // the pair's whole gradient, stored
+            const Vec3 f = pair_gradient_[this_pair].force_on_i(mi, mj);
+            force_i += f;
+            force[j] -= f;
+            continue;
+          }
           const Vec3 d = separation(x[i], x[j]);
           const double r = d.norm();
-          const std::size_t this_pair = pair++;
           if (r == 0.0) {
             if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
               local_ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j],
@@ -243,7 +289,7 @@ class SlabEwaldSum {
     thread_flags_.merge_into(ctx);
     double energy_J = 0.0;
     for (const double e : partial_energy_) energy_J += e;
-    if (dense_valid_) {
+    if (dense_valid_ && with_energy) {
       const auto size = static_cast<Eigen::Index>(3 * n);
       dense_.multiply(moment_A_m2, scratch_, parallel_min_particles);
       Eigen::Map<const Eigen::VectorXd> m(flat_data(moment_A_m2), size);
@@ -253,34 +299,7 @@ class SlabEwaldSum {
     return energy_J;
   }
 
-  /// The smooth part R(d) of the lattice tensor (and its gradient when `gradient` is not null)
-  /// at a minimum-image separation d, as this sum evaluates it (table or direct). Valid after
-  /// `prepare` on a slab domain.
-  void smooth(const Vec3& d, Mat3& tensor, TensorGradient* gradient) const noexcept {
-    if (lattice_->table) {
-      if (gradient != nullptr) {
-        lattice_->table->tensor_and_gradient(d, tensor, *gradient);
-      } else {
-        tensor = lattice_->table->tensor(d);
-      }
-    } else {
-      lattice_->ewald.remainder(d, tensor, gradient);
-    }
-  }
-  /// grad R(d) [1/m^4] at a minimum-image separation d (valid after `prepare`).
-  [[nodiscard]] TensorGradient smooth_gradient(const Vec3& d) const noexcept {
-    if (lattice_->table) return lattice_->table->gradient(d);
-    Mat3 t;
-    TensorGradient g;
-    lattice_->ewald.remainder(d, t, &g);
-    return g;
-  }
-  /// G_ii = sum'_n T(n) [1/m^3] (valid after `prepare`).
-  [[nodiscard]] Mat3 self_tensor() const noexcept {
-    return lattice_ ? lattice_->self : Mat3::Zero();
-  }
 
- private:
   struct Lattice {
     SlabEwald ewald;
     std::optional<SlabEwaldTable> table;
@@ -326,17 +345,22 @@ class SlabEwaldSum {
   }
 
   /// G in the order of height (block (oi, oj) couples particles order_[oi] and order_[oj]): its
-  /// lower triangle and diagonal blocks, column after column; with `gradients`, also grad R of
-  /// every pair in the order the force pass visits them. Columns split over the threads; every
+  /// lower triangle and diagonal blocks, column after column; with `gradients` (and `generic`),
+  /// also every pair's force gradient in the order the force pass visits them (the pair
+  /// flagged in `generic` where it is grad R alone). Columns split over the threads; every
   /// entry is written by one iteration, so the result does not depend on the thread count.
   void build(const Particles& particles, Eigen::MatrixXd& g,
-             std::vector<TensorGradient>* gradients = nullptr) const {
+             std::vector<TensorGradient>* gradients = nullptr,
+             std::vector<unsigned char>* generic = nullptr) const {
     const auto x = particles.position();
     const auto a = particles.radius();
     const Index n = particles.size();
     const auto size = static_cast<Eigen::Index>(3 * n);
     g.resize(size, size);
-    if (gradients != nullptr) gradients->resize(n * (n - 1) / 2 + 1);
+    if (gradients != nullptr) {
+      gradients->resize(n * (n - 1) / 2 + 1);
+      generic->assign(n * (n - 1) / 2 + 1, 0);
+    }
     const int threads = parallel::threads_for(n, parallel_min_particles);
     static_cast<void>(threads);  // used only by the pragma
     MRFLUID_OMP(parallel for num_threads(threads) schedule(static, 1))
@@ -349,13 +373,26 @@ class SlabEwaldSum {
         const Index j = order_[oj];
         const Vec3 d = separation(x[i], x[j]);
         Mat3 t;
-        if (gradients != nullptr) {
-          smooth(d, t, &(*gradients)[pair++]);
-        } else {
-          smooth(d, t, nullptr);
-        }
+        const std::size_t this_pair = pair++;
+        TensorGradient* gradient = gradients != nullptr ? &(*gradients)[this_pair] : nullptr;
+        smooth(d, t, gradient);
         const double r = d.norm();
-        if (r > 0.0) t += kernel_.coupling(r, a[i], a[j]).tensor(d / r);
+        if (r > 0.0) {
+          const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
+          t += c.tensor(d / r);
+          // The force pass then contracts the kernel's gradient less grad R in one; a pair whose
+          // kernel gradient is not of that form keeps grad R and its kernel is evaluated there.
+          TensorGradient kernel_gradient;
+          if (gradient != nullptr && kernel_force_gradient(c, d / r, r, kernel_gradient)) {
+            for (std::size_t k = 0; k < 10; ++k) {
+              gradient->component[k] = kernel_gradient.component[k] - gradient->component[k];
+            }
+          } else if (gradient != nullptr) {
+            (*generic)[this_pair] = 1;
+          }
+        } else if (gradient != nullptr) {
+          (*generic)[this_pair] = 1;
+        }
         g.template block<3, 3>(static_cast<Eigen::Index>(3 * oj), column) = t;
       }
     }
@@ -373,7 +410,10 @@ class SlabEwaldSum {
   mutable parallel::ThreadFlags thread_flags_;
   mutable std::vector<double> partial_energy_;
   std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
-  std::vector<TensorGradient> pair_gradient_;  ///< grad R per pair (dense mode)
+  /// Per pair (dense mode): the kernel's force gradient less grad R, or grad R alone where
+  /// generic_pair_ is set (coincident centres, a kernel gradient not symmetric in all indices).
+  std::vector<TensorGradient> pair_gradient_;
+  std::vector<unsigned char> generic_pair_;  ///< [0/1] per pair (dense mode)
   double period_x_ = 1.0, period_y_ = 1.0, inverse_period_x_ = 1.0, inverse_period_y_ = 1.0;
   bool valid_ = false;
   bool dense_valid_ = false;

@@ -18,7 +18,9 @@
 
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/types.hpp"
+#include "mrfluid/magnetic/dipole.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -102,6 +104,34 @@ inline void add_radial_gradient(const Vec3& d, double f_ss, double f_sss, double
   TensorGradient g;
   add_radial_gradient(d, 0.75 * inv_r5, -1.875 * inv_r5 * inv_r2, 1.0 / (4.0 * constants::pi), g);
   return g;
+}
+
+/// The kernel's pair force as a symmetric gradient: D with c.force_on_i(n, r, m_i, m_j) =
+/// mu0 sum_ab D_abc m_i,a m_j,b,
+///
+///     D_abc = -[A' (delta_ab n_c + delta_ac n_b + delta_bc n_a) + (B' - 2 B / r) n_a n_b n_c],
+///
+/// which holds when A' = B / r (a curl-free pair field, as for point dipoles and spheres out of
+/// contact; within 1e-9). Returns false, leaving `out` alone, where it does not.
+[[nodiscard]] inline bool kernel_force_gradient(const DipoleCoupling& c, const Vec3& n, double r,
+                                                TensorGradient& out) noexcept {
+  const double slope = c.isotropic_slope_per_m4;
+  const double b_over_r = c.axial_per_m3 / r;
+  if (!(std::abs(slope - b_over_r) <= 1e-9 * std::max(std::abs(slope), std::abs(b_over_r)))) return false;
+  const double cubic = c.axial_slope_per_m4 - 2.0 * b_over_r;
+  int k = 0;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      for (int q = b; q < 3; ++q) {
+        double v = cubic * n[a] * n[b] * n[q];
+        if (a == b) v += slope * n[q];
+        if (a == q) v += slope * n[b];
+        if (b == q) v += slope * n[a];
+        out.component[static_cast<std::size_t>(k++)] = -v;
+      }
+    }
+  }
+  return true;
 }
 
 }  // namespace mrfluid::magnetic
