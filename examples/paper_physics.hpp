@@ -72,9 +72,10 @@ struct Config {
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
   /// `near_field_sweeps` Jacobi sweeps (continued from step to step), the rest extrapolated from
   /// the last two solves, and every `near_field_far_interval` steps the far field of the moments'
-  /// change since the solve enters the update. K = 80 with a 20 um reach, 2 sweeps and the far
-  /// field every 16 steps has 0.46% RMS magnetic force error in the formation window (without the
-  /// far field, the default until 2026-12-20: 0.68%; K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20
+  /// change since the solve enters the update, with its far forces. K = 80 with a 20 um reach,
+  /// 2 sweeps and the far field and forces every 16 steps has 0.36% RMS magnetic force error in
+  /// the formation window (the far field without its forces: 0.46%; without the far field, the
+  /// default until 2026-12-20: 0.68%; K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20
   /// with 20 um and 2 sweeps: 0.23% at about twice the cost per step; docs/performance.md).
   /// magnetic_extrapolation = false with near_field_reach_m = near_field_sweeps = 0 holds the
   /// forces between solves.
