@@ -17,6 +17,10 @@
 /// | `cs.assemble(particles, domain, G)`              | void   | G as a dense Eigen::MatrixXd (resized to 3N x 3N) |
 /// | `cs.add_forces(particles, domain, moments, force, ctx)` | double | force[i] += mu0 (m_i . grad) of the field of the other dipoles (and images) at x_i [N]; returns the interaction energy -(mu0/2) sum_i m_i . (G m)_i [J] |
 ///
+/// Optional: `cs.add_forces_without_energy(particles, domain, moments, force, ctx)`, the same
+/// forces without the energy, for a Sum whose energy costs extra (SlabEwaldSum's dense product);
+/// NearFieldUpdate's far forces use it where it is there (far_field_product.hpp).
+///
 /// Positions are the wrapped ones (Particles::position()). A Sum flags problems (coincident
 /// centres) through ctx and never throws.
 
