@@ -374,33 +374,29 @@ std::vector<Setting> settings(bool more) {
                  moment_gap, with(slab(32)), k});
   }
   // The far field of the moments' change every L steps (the slow MutualDipoles' G times the
-  // change since the solve, into the update's rest field), extrapolated, 32-cell table.
-  // L = 0: the same without it (at K = 80, the paper scenes' default), for the time per step.
+  // change since the solve, into the update's rest field, and its far forces), extrapolated,
+  // 32-cell table. L = 0: the same without it (at K = 80, the paper scenes' default), for the
+  // time per step. Knob far_forces: the same with the far forces kept at the solve's (the rows
+  // of the far-field knob before 2026-12-20, 18:40 UTC).
+  auto far_row = [&](std::uint64_t kk, int far, bool far_forces) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = 20e-6;
+    k.near_moment_sweeps = 2;
+    k.extrapolate = true;
+    k.far_field_interval = far;
+    k.far_forces = far_forces;
+    s.push_back({far_forces ? "far_field" : "far_forces",
+                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
+                     (far_forces ? " steps" : " steps without its forces") + " extrapolated slab table=32",
+                 static_cast<double>(far), with(slab(32)), k});
+  };
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{
            {80, 0}, {80, 4}, {80, 8}, {80, 16}, {80, 32}, {40, 0}, {40, 8}, {20, 0}, {20, 4}}) {
-    Knobs k = d;
-    k.magnetic_interval = kk;
-    k.near_field_gap_m = 20e-6;
-    k.near_moment_sweeps = 2;
-    k.extrapolate = true;
-    k.far_field_interval = far;
-    s.push_back({"far_field", "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
-                                  " steps extrapolated slab table=32",
-                 static_cast<double>(far), with(slab(32)), k});
+    far_row(kk, far, true);
   }
-  // The same with the far forces kept at the solve's (far_forces = false), the rows of the
-  // far-field knob before 2026-12-20's second session.
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 16}, {40, 8}, {20, 4}}) {
-    Knobs k = d;
-    k.magnetic_interval = kk;
-    k.near_field_gap_m = 20e-6;
-    k.near_moment_sweeps = 2;
-    k.extrapolate = true;
-    k.far_field_interval = far;
-    k.far_forces = false;
-    s.push_back({"far_forces", "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
-                                   " steps without its forces extrapolated slab table=32",
-                 static_cast<double>(far), with(slab(32)), k});
+    far_row(kk, far, false);
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
