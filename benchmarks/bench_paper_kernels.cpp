@@ -5,8 +5,14 @@
 //   BM_Paper_SlabPrepare        prepare: the dense interaction matrix G and the stored gradients
 //                               of every pair (one table lookup each); items = pairs
 //   BM_Paper_SlabApply          one product G m (the main cost of one solver iteration);
-//                               items = pairs
-//   BM_Paper_SlabForcePass      the pair forces from the stored gradients; items = pairs
+//                               items = pairs. Both alternate two sets of moments: the dense
+//                               matrix returns its last product for the same moments.
+//   BM_Paper_SlabForcePass      the pair forces from the stored gradients and the energy (a
+//                               product G m); items = pairs
+//   BM_Paper_SlabMotionField    the first-order field of the particles' motion from the stored
+//                               gradients (NearFieldUpdate's far_motion); items = pairs
+//   BM_Paper_SlabForcesAndMotionField  both in one pass (the update's products with far_forces
+//                               and far_motion); items = pairs
 //   BM_Paper_SolverIteration    one conjugate-gradient iteration of the mutual solve (the solve
 //                               capped at one iteration, from the previous moments); items =
 //                               particles
@@ -24,6 +30,7 @@
 #include <mrfluid/magnetic/near_field_update.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace {
@@ -72,11 +79,23 @@ void BM_Paper_SlabPrepare(benchmark::State& state) {
 }
 BENCHMARK(BM_Paper_SlabPrepare)->Unit(benchmark::kMillisecond);
 
+/// The solved moments and the same 0.1% larger, alternated: the dense matrix keeps its last
+/// product and returns it for the same moments, which would time a copy.
+const std::vector<Vec3>& alternating_moments(PaperKernels& k, std::int64_t iteration) {
+  static const std::vector<Vec3> scaled = [&] {
+    std::vector<Vec3> m = k.moments;
+    for (Vec3& v : m) v *= 1.001;
+    return m;
+  }();
+  return iteration % 2 == 0 ? k.moments : scaled;
+}
+
 void BM_Paper_SlabApply(benchmark::State& state) {
   auto& k = kernels();
   std::vector<Vec3> field(k.particles.size());
+  std::int64_t iteration = 0;
   for (auto _ : state) {
-    k.sum.apply(k.particles, k.cell, k.moments, field);
+    k.sum.apply(k.particles, k.cell, alternating_moments(k, iteration++), field);
     benchmark::DoNotOptimize(field.data());
   }
   state.SetItemsProcessed(state.iterations() * k.pairs());
@@ -86,10 +105,42 @@ BENCHMARK(BM_Paper_SlabApply)->Unit(benchmark::kMicrosecond);
 void BM_Paper_SlabForcePass(benchmark::State& state) {
   auto& k = kernels();
   std::vector<Vec3> force(k.particles.size(), Vec3::Zero());
-  for (auto _ : state) benchmark::DoNotOptimize(k.sum.add_forces(k.particles, k.cell, k.moments, force, k.ctx));
+  std::int64_t iteration = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(k.sum.add_forces(k.particles, k.cell, alternating_moments(k, iteration++), force, k.ctx));
+  }
   state.SetItemsProcessed(state.iterations() * k.pairs());
 }
 BENCHMARK(BM_Paper_SlabForcePass)->Unit(benchmark::kMillisecond);
+
+void BM_Paper_SlabMotionField(benchmark::State& state) {
+  auto& k = kernels();
+  // Displacements of 0.1% of a radius in a fixed pattern; the cost does not depend on them.
+  std::vector<Vec3> displacement(k.particles.size()), field(k.particles.size(), Vec3::Zero());
+  for (Index i = 0; i < displacement.size(); ++i) {
+    displacement[i] = 5e-9 * Vec3(std::sin(1.0 * i), std::cos(2.0 * i), std::sin(3.0 * i));
+  }
+  for (auto _ : state) {
+    k.sum.add_motion_field(k.particles, k.cell, displacement, k.moments, field);
+    benchmark::DoNotOptimize(field.data());
+  }
+  state.SetItemsProcessed(state.iterations() * k.pairs());
+}
+BENCHMARK(BM_Paper_SlabMotionField)->Unit(benchmark::kMillisecond);
+
+void BM_Paper_SlabForcesAndMotionField(benchmark::State& state) {
+  auto& k = kernels();
+  std::vector<Vec3> displacement(k.particles.size()), field(k.particles.size(), Vec3::Zero()), force = field;
+  for (Index i = 0; i < displacement.size(); ++i) {
+    displacement[i] = 5e-9 * Vec3(std::sin(1.0 * i), std::cos(2.0 * i), std::sin(3.0 * i));
+  }
+  for (auto _ : state) {
+    k.sum.add_forces_and_motion_field(k.particles, k.cell, k.moments, displacement, force, field, k.ctx);
+    benchmark::DoNotOptimize(field.data());
+  }
+  state.SetItemsProcessed(state.iterations() * k.pairs());
+}
+BENCHMARK(BM_Paper_SlabForcesAndMotionField)->Unit(benchmark::kMillisecond);
 
 void BM_Paper_SolverIteration(benchmark::State& state) {
   auto& k = kernels();

@@ -392,6 +392,106 @@ TEST_CASE("Slab Ewald dense force pass: stored pair gradients against the pair-b
   CHECK_FALSE(flags.has_error());
 }
 
+TEST_CASE("DipoleCoupling::field_change: the first-order change of T m against central differences") {
+  // Both kernels from deep overlap (0.2 a) to 4.2 a, random directions, moments and changes:
+  // [T(d + h delta) - T(d - h delta)] m / (2 h) with h = 1e-5 (its error ~h^2, far below 1e-7).
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
+    const Vec3 m(g(rng), g(rng), g(rng)), delta = 0.1 * kA * Vec3(g(rng), g(rng), g(rng));
+    const double r = kA * (0.2 + 0.02 * trial);
+    if (std::abs(r - 2 * kA) < 0.05 * kA) continue;  // the volume-averaged kernel's seam at contact
+    auto field = [&](auto kernel, const Vec3& d) { return kernel.coupling(d.norm(), kA, kA).field(d / d.norm(), m); };
+    auto check = [&](auto kernel) {
+      const double h = 1e-5;
+      const Vec3 d = r * n;
+      const Vec3 expected = (field(kernel, d + h * delta) - field(kernel, d - h * delta)) / (2 * h);
+      const Vec3 got = kernel.coupling(r, kA, kA).field_change(n, r, m, delta);
+      // Either orientation of the separation: the same change.
+      CHECK((kernel.coupling(r, kA, kA).field_change(-n, r, m, -delta) - got).norm() <= 1e-14 * got.norm());
+      CHECK((got - expected).norm() <= 1e-7 * std::max(expected.norm(), m.norm() * delta.norm() / std::pow(r, 4)));
+    };
+    check(PointDipole{});
+    check(VolumeAveragedDipole{});
+  }
+}
+
+TEST_CASE("Slab Ewald motion field: the first-order change of G m against central differences") {
+  // add_motion_field at the prepared positions against [G(x + h dx) - G(x - h dx)] m / (2 h),
+  // each side prepared afresh (h = 1e-4, displacements ~0.1 a), with spheres in overlap, for
+  // both kernels: the dense mode (stored gradients) and the pair-by-pair pass, with the direct
+  // Ewald remainder (the table's gradient is its own, not its tensor's derivative) to 1e-6 of
+  // the largest change, and dense against pair-by-pair with the table to rounding; the fused
+  // forces-and-motion pass against the two passes.
+  Particles p = slab_particles(30, 5);
+  for (const Index i : {Index{2}, Index{9}}) add(p, p.position()[i] + Vec3(i == 2 ? 1.2 * kA : 1.9 * kA, 0.0, 0.0));
+  const Index n = p.size();
+  std::vector<Vec3> m(n), dx(n);
+  for (Index i = 0; i < n; ++i) {
+    m[i] = Vec3(2e-10 * std::sin(0.3 * i), 1e-10 * std::cos(1.7 * i), 3e-9 + 1e-10 * i);
+    dx[i] = 0.1 * kA * Vec3(std::sin(2.1 * i), std::cos(0.7 * i), std::sin(1.3 * i + 0.5));
+  }
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 0.0, 0, &kSlab, &flags};
+  auto motion = [&](auto sum) {
+    sum.prepare(p, kSlab, ctx);
+    std::vector<Vec3> h(n, Vec3::Zero());
+    sum.add_motion_field(p, kSlab, dx, m, h);
+    return h;
+  };
+  auto differences = [&](auto sum) {
+    const double h = 1e-4;
+    auto field_at = [&](double s) {
+      Particles q = p;
+      for (Index i = 0; i < n; ++i) q.position()[i] += s * dx[i];
+      sum.prepare(q, kSlab, ctx);
+      std::vector<Vec3> field(n);
+      sum.apply(q, kSlab, m, field);
+      return field;
+    };
+    const std::vector<Vec3> plus = field_at(h), minus = field_at(-h);
+    std::vector<Vec3> change(n);
+    for (Index i = 0; i < n; ++i) change[i] = (plus[i] - minus[i]) / (2 * h);
+    return change;
+  };
+  auto largest_difference = [&](const std::vector<Vec3>& u, const std::vector<Vec3>& v) {
+    double scale = 0.0, difference = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      scale = std::max(scale, v[i].norm());
+      difference = std::max(difference, (u[i] - v[i]).norm());
+    }
+    CHECK(scale > 0.0);
+    return difference / scale;
+  };
+  auto compare = [&]<class Kernel>(Kernel) {
+    SlabEwaldParameters direct;
+    direct.table_cells_per_period = 0;
+    SlabEwaldParameters direct_pairwise = direct;
+    direct_pairwise.dense_max_particles = 0;
+    SlabEwaldParameters pairwise;
+    pairwise.dense_max_particles = 0;
+    const std::vector<Vec3> expected = differences(SlabEwaldSum<Kernel>(direct));
+    CHECK(largest_difference(motion(SlabEwaldSum<Kernel>(direct)), expected) < 1e-6);
+    CHECK(largest_difference(motion(SlabEwaldSum<Kernel>(direct_pairwise)), expected) < 1e-6);
+    CHECK(largest_difference(motion(SlabEwaldSum<Kernel>{}), motion(SlabEwaldSum<Kernel>(pairwise))) < 1e-12);
+    // The fused pass: the forces and the motion field of the two passes, to rounding.
+    for (const SlabEwaldParameters& parameters : {SlabEwaldParameters{}, pairwise}) {
+      SlabEwaldSum<Kernel> sum(parameters);
+      sum.prepare(p, kSlab, ctx);
+      std::vector<Vec3> force(n, Vec3::Zero()), field(n, Vec3::Zero()), fused_force = force, fused_field = field;
+      sum.add_forces_without_energy(p, kSlab, m, force, ctx);
+      sum.add_motion_field(p, kSlab, dx, m, field);
+      sum.add_forces_and_motion_field(p, kSlab, m, dx, fused_force, fused_field, ctx);
+      CHECK(largest_difference(fused_force, force) < 1e-13);
+      CHECK(largest_difference(fused_field, field) < 1e-13);
+    }
+  };
+  compare(VolumeAveragedDipole{});
+  compare(PointDipole{});
+  CHECK_FALSE(flags.has_error());
+}
+
 TEST_CASE("kernel_force_gradient: the pair force as a symmetric gradient where the kernel allows it") {
   // mu0 D : m_i m_j against the kernel's own force_on_i, for point dipoles at any distance and
   // for volume-averaged spheres out of contact; in overlap it either agrees too or declines.

@@ -63,6 +63,17 @@ struct DipoleCoupling {
                          b_over_r * (mj_n * m_i + mi_n * m_j);
     return -constants::mu0 * bracket;
   }
+  /// The first-order change of T m [A/m] when the separation d = r n (either orientation, with
+  /// delta along it) changes by `delta_m` [m]: sum_bc (dT_ab / dd_c) m_b delta_c,
+  ///     A' (n . delta) m + (B / r) [(n . m) delta + (m . delta) n] + (B' - 2 B / r) (n . m) (n . delta) n
+  /// (T = A I + B n n^T, dn/dd = (I - n n^T) / r), for any kernel.
+  [[nodiscard]] Vec3 field_change(const Vec3& n, double distance_m, const Vec3& m, const Vec3& delta_m) const noexcept {
+    const double m_n = m.dot(n);
+    const double delta_n = delta_m.dot(n);
+    const double b_over_r = axial_per_m3 / distance_m;
+    return (isotropic_slope_per_m4 * delta_n) * m + b_over_r * (m_n * delta_m + m.dot(delta_m) * n) +
+           ((axial_slope_per_m4 - 2.0 * b_over_r) * m_n * delta_n) * n;
+  }
   /// Pair energy -mu0 m_i . T m_j [J].
   [[nodiscard]] double energy(const Vec3& n, const Vec3& m_i, const Vec3& m_j) const noexcept {
     return -constants::mu0 *

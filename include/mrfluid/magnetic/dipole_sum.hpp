@@ -20,6 +20,12 @@
 /// Optional: `cs.add_forces_without_energy(particles, domain, moments, force, ctx)`, the same
 /// forces without the energy, for a Sum whose energy costs extra (SlabEwaldSum's dense product);
 /// NearFieldUpdate's far forces use it where it is there (far_field_product.hpp).
+/// Optional: `cs.add_motion_field(particles, domain, displacement, moments, field)`, field[i] +=
+/// the first-order change of (G m)_i [A/m] when the particles move from the prepared positions
+/// by displacement [m] (SlabEwaldSum, IsolatedSum); NearFieldUpdate's far_motion needs it.
+/// Optional: `cs.add_forces_and_motion_field(particles, domain, moments, displacement, force,
+/// field, ctx)`, add_forces_without_energy and add_motion_field for the same moments in one pass
+/// (SlabEwaldSum; far_field_product.hpp calls the two where it is missing).
 ///
 /// Positions are the wrapped ones (Particles::position()). A Sum flags problems (coincident
 /// centres) through ctx and never throws.

@@ -113,6 +113,31 @@ class IsolatedSum {
     return energy_J;
   }
 
+  /// field[i] += the first-order change of field_i [A/m] when the particles move by
+  /// `displacement_m` [m]: sum_j (dT / dd)(x_j - x_i) . (dx_j - dx_i) m_j (dipole.hpp,
+  /// DipoleCoupling::field_change; the optional DipoleSum member, dipole_sum.hpp).
+  void add_motion_field(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> displacement_m,
+                        std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    const Index n = particles.size();
+    for (Index i = 0; i < n; ++i) {
+      Vec3 field_i = Vec3::Zero();
+      for (Index j = i + 1; j < n; ++j) {
+        const Vec3 d = x[j] - x[i];
+        const double r_sq = d.squaredNorm();
+        if (r_sq == 0.0) continue;
+        const double r = std::sqrt(r_sq);
+        const Vec3 unit = d / r;
+        const Vec3 delta = displacement_m[j] - displacement_m[i];
+        const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
+        field_i += c.field_change(unit, r, moment_A_m2[j], delta);
+        field_A_m[j] += c.field_change(unit, r, moment_A_m2[i], delta);
+      }
+      field_A_m[i] += field_i;
+    }
+  }
+
  private:
   [[no_unique_address]] Kernel kernel_{};
 };

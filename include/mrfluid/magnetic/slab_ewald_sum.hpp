@@ -191,6 +191,129 @@ class SlabEwaldSum {
     static_cast<void>(force_pass(particles, domain, moment_A_m2, force_N, ctx, false));
   }
 
+  /// field[i] += the first-order change of sum_j G_ij m_j [A/m] when the particles move from the
+  /// prepared positions by `displacement_m` [m] (G's derivative at `prepare`, the moments as
+  /// given; the self blocks do not change): per pair, dG_ij / dd . (dx_j - dx_i). The dense mode
+  /// contracts the stored pair gradients; a pair without one (coincident centres, a kernel
+  /// gradient not symmetric) and the direct mode take grad R and the kernel's
+  /// DipoleCoupling::field_change. NearFieldUpdate's far_motion uses it (an optional DipoleSum
+  /// member, dipole_sum.hpp).
+  void add_motion_field(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> displacement_m,
+                        std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const {
+    if (!valid_ || !lattice_) return;
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    const Index n = particles.size();
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    force_buffers_.reset(threads, n, Vec3::Zero());
+    MRFLUID_OMP(parallel num_threads(threads))
+    {
+      const int thread = parallel::thread_id();
+      const int thread_total = parallel::thread_count();
+      Vec3* field = force_buffers_.of(thread);
+      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
+        const Index i = order_[oi];
+        Vec3 field_i = Vec3::Zero();
+        const Vec3& mi = moment_A_m2[i];
+        std::size_t pair = row_offset(oi, n);
+        for (Index oj = oi + 1; oj < n; ++oj) {
+          const Index j = order_[oj];
+          const Vec3& mj = moment_A_m2[j];
+          const Vec3 delta = displacement_m[j] - displacement_m[i];
+          const std::size_t this_pair = pair++;
+          if (dense_valid_ && !generic_pair_[this_pair]) {  // stored: -dG/dd
+            const TensorGradient& g = pair_gradient_[this_pair];
+            field_i -= g.contract(mj, delta);
+            field[j] -= g.contract(mi, delta);
+            continue;
+          }
+          Vec3 to_i, to_j;
+          generic_motion(x[i], x[j], a[i], a[j], mi, mj, delta, dense_valid_ ? &pair_gradient_[this_pair] : nullptr, to_i,
+                         to_j);
+          field_i += to_i;
+          field[j] += to_j;
+        }
+        field[i] += field_i;
+      }
+      MRFLUID_OMP(barrier)
+      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
+      force_buffers_.reduce_into(field_A_m, rows.begin, rows.end);
+    }
+  }
+
+  /// add_forces_without_energy and add_motion_field for the same moments in one pass: the dense
+  /// mode reads each stored pair gradient once (NearFieldUpdate's far forces and far motion at
+  /// its products); otherwise the two passes.
+  void add_forces_and_motion_field(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+                                   std::span<const Vec3> displacement_m, std::span<Vec3> force_N,
+                                   std::span<Vec3> field_A_m, const StepContext& ctx) const {
+    if (!valid_ || !lattice_) return;
+    if (!dense_valid_) {
+      add_forces_without_energy(particles, domain, moment_A_m2, force_N, ctx);
+      add_motion_field(particles, domain, displacement_m, moment_A_m2, field_A_m);
+      return;
+    }
+    const auto x = particles.position();
+    const auto a = particles.radius();
+    const auto id = particles.id();
+    const Index n = particles.size();
+    const int threads = parallel::threads_for(n, parallel_min_particles);
+    force_buffers_.reset(threads, n, Vec3::Zero());
+    field_buffers_.reset(threads, n, Vec3::Zero());
+    thread_flags_.reset(threads);
+    MRFLUID_OMP(parallel num_threads(threads))
+    {
+      const int thread = parallel::thread_id();
+      const int thread_total = parallel::thread_count();
+      const StepContext local_ctx = thread_flags_.context(ctx, thread);
+      Vec3* force = force_buffers_.of(thread);
+      Vec3* field = field_buffers_.of(thread);
+      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
+        const Index i = order_[oi];
+        Vec3 force_i = Vec3::Zero(), field_i = Vec3::Zero();
+        const Vec3& mi = moment_A_m2[i];
+        std::size_t pair = row_offset(oi, n);
+        for (Index oj = oi + 1; oj < n; ++oj) {
+          const Index j = order_[oj];
+          const Vec3& mj = moment_A_m2[j];
+          const Vec3 delta = displacement_m[j] - displacement_m[i];
+          const std::size_t this_pair = pair++;
+          const TensorGradient& g = pair_gradient_[this_pair];
+          if (!generic_pair_[this_pair]) {  // the pair's whole gradient, -dG/dd
+            const Vec3 f = g.force_on_i(mi, mj);
+            force_i += f;
+            force[j] -= f;
+            field_i -= g.contract(mj, delta);
+            field[j] -= g.contract(mi, delta);
+            continue;
+          }
+          Vec3 to_i, to_j;
+          generic_motion(x[i], x[j], a[i], a[j], mi, mj, delta, &g, to_i, to_j);
+          field_i += to_i;
+          field[j] += to_j;
+          const Vec3 d = separation(x[i], x[j]);
+          const double r = d.norm();
+          if (r == 0.0) {
+            if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
+              local_ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j], 0.0, Severity::error);
+            }
+            continue;
+          }
+          const Vec3 f = kernel_.coupling(r, a[i], a[j]).force_on_i(d / r, r, mi, mj) - g.force_on_i(mi, mj);
+          force_i += f;
+          force[j] -= f;
+        }
+        force[i] += force_i;
+        field[i] += field_i;
+      }
+      MRFLUID_OMP(barrier)
+      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
+      force_buffers_.reduce_into(force_N, rows.begin, rows.end);
+      field_buffers_.reduce_into(field_A_m, rows.begin, rows.end);
+    }
+    thread_flags_.merge_into(ctx);
+  }
+
   /// The smooth part R(d) of the lattice tensor (and its gradient when `gradient` is not null)
   /// at a minimum-image separation d, as this sum evaluates it (table or direct). Valid after
   /// `prepare` on a slab domain.
@@ -300,6 +423,23 @@ class SlabEwaldSum {
   }
 
 
+  /// A pair's motion field without a whole stored gradient (coincident centres, a kernel
+  /// gradient not symmetric, or the direct mode): grad R (`stored_smooth`, or evaluated at d)
+  /// and the kernel's DipoleCoupling::field_change, to i (from m_j) and to j (from m_i).
+  void generic_motion(const Vec3& xi, const Vec3& xj, double ai, double aj, const Vec3& mi, const Vec3& mj,
+                      const Vec3& delta, const TensorGradient* stored_smooth, Vec3& to_i, Vec3& to_j) const noexcept {
+    const Vec3 d = separation(xi, xj);
+    const TensorGradient smooth_g = stored_smooth != nullptr ? *stored_smooth : smooth_gradient(d);
+    to_i = smooth_g.contract(mj, delta);
+    to_j = smooth_g.contract(mi, delta);
+    const double r = d.norm();
+    if (r > 0.0) {
+      const DipoleCoupling c = kernel_.coupling(r, ai, aj);
+      to_i += c.field_change(d / r, r, mj, delta);
+      to_j += c.field_change(d / r, r, mi, delta);
+    }
+  }
+
   struct Lattice {
     SlabEwald ewald;
     std::optional<SlabEwaldTable> table;
@@ -407,6 +547,7 @@ class SlabEwaldSum {
   DenseInteractionMatrix dense_;  ///< G in the order of height (dense mode)
   mutable std::vector<Vec3> scratch_;
   mutable parallel::ThreadBuffers<Vec3> force_buffers_;
+  mutable parallel::ThreadBuffers<Vec3> field_buffers_;  ///< the fused pass's second buffers
   mutable parallel::ThreadFlags thread_flags_;
   mutable std::vector<double> partial_energy_;
   std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
