@@ -10,7 +10,8 @@
 //  - a checkpoint after a solve continues bit for bit;
 //  - with the far field of the moments' change followed, the continued sweeps converge to the
 //    system with the far pairs at the solve's positions (solved densely here), nearer the mutual
-//    solve than without it.
+//    solve than without it; with far_motion, to the system with the far pairs moved to first
+//    order, and the error left is of second order in the motion.
 #include <doctest/doctest.h>
 #include <mrfluid/core/serialization.hpp>
 #include <mrfluid/integrate/forces.hpp>
@@ -19,6 +20,7 @@
 #include <mrfluid/magnetic/field_source.hpp>
 #include <mrfluid/magnetic/isolated_sum.hpp>
 #include <mrfluid/magnetic/linear_magnetization.hpp>
+#include <mrfluid/magnetic/minimum_image_sum.hpp>
 #include <mrfluid/magnetic/mutual_dipoles.hpp>
 #include <mrfluid/magnetic/near_field_update.hpp>
 #include <mrfluid/magnetic/volume_averaged_dipole.hpp>
@@ -473,6 +475,111 @@ TEST_CASE("near-field update: the far field of the moments' change converges the
     FieldOutput out{f, t, m, 0.0};
     CHECK_THROWS_WITH_AS(update.compute_field(p, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out),
                          doctest::Contains("NearFieldUpdateParameters::far_field_interval_steps = 4"), InvalidArgument);
+  }
+}
+
+namespace {
+/// configuration(false) moved a fraction `fraction` of the way to configuration(true).
+Particles part_moved(double fraction) {
+  Particles p = configuration(false);
+  const Particles end = configuration(true);
+  for (Index i = 0; i < p.size(); ++i) p.position()[i] += fraction * (end.position()[i] - p.position()[i]);
+  return p;
+}
+
+/// The moments after `steps` steps at `after`, the far field every step, with or without far_motion.
+std::vector<Vec3> motion_run(Solve& solve, const Particles& after_positions, bool far_motion, int steps) {
+  Particles before = configuration(false), after = after_positions;
+  const Evaluation held = evaluate(solve, before);
+  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
+  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
+  Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 1, .far_motion = far_motion},
+                LinearField{});
+  FlagBuffer flags;
+  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
+  FieldOutput out{f, t, m, 0.0};
+  update.follow_slow(solve);
+  update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
+  for (int step = 1; step <= steps; ++step) {
+    update.follow_slow(solve);
+    update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+  }
+  CHECK(flags.size() == 0);
+  return {update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end()};
+}
+
+/// far_fixed_point's system with the far pairs' first-order motion added, the tensor's change
+/// taken here by central differences: (1/alpha - G^0 - M + N^0 - N) m = H_ext(x), M_ij =
+/// [T(r^0 + h dr) - T(r^0 - h dr)] / (2 h) for the far pairs, dr = r - r^0 (h = 1e-4).
+std::vector<Vec3> motion_fixed_point(const Particles& after) {
+  const Particles before = configuration(false);
+  const Index n = before.size();
+  const double alpha = sphere_polarizability_m3(kA, 3000.0);
+  Eigen::MatrixXd g0;
+  IsolatedSum<VA>{}.assemble(before, kOpen, g0);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(3 * n, 3 * n) / alpha - g0;
+  Eigen::VectorXd b(3 * n);
+  auto tensor = [](const Vec3& d) { return VA{}.coupling(d.norm(), kA, kA).tensor(d / d.norm()); };
+  for (Index i = 0; i < n; ++i) {
+    b.segment<3>(static_cast<Eigen::Index>(3 * i)) = LinearField{}.H(after.position()[i]);
+    for (Index j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const Vec3 d0 = before.position()[j] - before.position()[i], d = after.position()[j] - after.position()[i];
+      auto block = a.block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * j));
+      if (d0.norm() - 2 * kA < 0.7 * kA) {
+        block += tensor(d0) - tensor(d);
+      } else {
+        const double h = 1e-4;
+        block -= (tensor(d0 + h * (d - d0)) - tensor(d0 - h * (d - d0))) / (2 * h);
+      }
+    }
+  }
+  const Eigen::VectorXd m = a.partialPivLu().solve(b);
+  std::vector<Vec3> moments(n);
+  for (Index i = 0; i < n; ++i) moments[i] = m.segment<3>(static_cast<Eigen::Index>(3 * i));
+  return moments;
+}
+}  // namespace
+
+TEST_CASE("near-field update: far_motion follows the far pairs' motion to first order") {
+  Solve solve = converged();
+  // The continued sweeps converge to the system with the far pairs' tensors moved to first order.
+  const Particles moved = configuration(true);
+  const std::vector<Vec3> with_motion = motion_run(solve, moved, true, 40);
+  CHECK(relative_rms(with_motion, motion_fixed_point(moved)) < 1e-8);
+  // Against the mutual solve on the moved configuration, the error left is of second order in
+  // the motion (the far pairs' curvature); without far_motion it is of first order. The whole
+  // move closes the fifth sphere by 0.4 a: there the far pairs' motion is most of the error
+  // (far_field test above), and far_motion takes it to a fraction.
+  double error[2][3];
+  const double fractions[3] = {1.0, 0.5, 0.25};
+  for (int k = 0; k < 3; ++k) {
+    const Particles p = part_moved(fractions[k]);
+    const Evaluation exact = evaluate(solve, p);
+    for (const bool far_motion : {false, true}) error[far_motion][k] = relative_rms(motion_run(solve, p, far_motion, 40), exact.moment);
+  }
+  MESSAGE("moment error at 1, 1/2, 1/4 of the move: without far_motion " << error[0][0] << ", " << error[0][1] << ", "
+                                                                           << error[0][2] << "; with it " << error[1][0]
+                                                                           << ", " << error[1][1] << ", " << error[1][2]);
+  CHECK(error[1][0] < 0.4 * error[0][0]);
+  for (int k = 1; k < 3; ++k) {
+    CHECK(error[0][k - 1] / error[0][k] == doctest::Approx(2.0).epsilon(0.25));  // first order
+    CHECK(error[1][k - 1] / error[1][k] == doctest::Approx(4.0).epsilon(0.25));  // second order
+  }
+
+  SUBCASE("it needs the far field and a Sum with add_motion_field") {
+    CHECK_THROWS_WITH_AS(Update({.reach_gap_m = 0.7 * kA, .far_motion = true}, LinearField{}),
+                         doctest::Contains("NearFieldUpdateParameters::far_motion = true"), InvalidArgument);
+    using NoMotion = MutualDipoles<LinearField, LinearMagnetization, MinimumImageSum<VA>>;
+    NoMotion slow{LinearField{}, LinearMagnetization{}, MutualSolverParameters{}, MinimumImageSum<VA>{{.cutoff_m = 1.0}}};
+    Update update({.reach_gap_m = 0.7 * kA, .far_field_interval_steps = 1, .far_motion = true}, LinearField{});
+    Particles p = configuration(false);
+    FlagBuffer flags;
+    std::vector<Vec3> f(p.size(), Vec3::Zero()), t = f, m = f;
+    FieldOutput out{f, t, m, 0.0};
+    update.follow_slow(slow);
+    CHECK_THROWS_WITH_AS(update.compute_field(p, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out),
+                         doctest::Contains("add_motion_field"), InvalidArgument);
   }
 }
 

@@ -49,8 +49,50 @@ class FieldProduct {
         static_cast<void>(bound.add_forces(p, d, m, f, ctx));
       }
     };
+    // The first-order field of the particles' motion, where the Sum has it (SlabEwaldSum).
+    motion_ = nullptr;
+    if constexpr (requires(const S& bound, const Particles& p, const Domain& d, std::span<const Vec3> v, std::span<Vec3> h) {
+                    bound.add_motion_field(p, d, v, v, h);
+                  }) {
+      motion_ = [](const void* s, const Particles& p, const Domain& d, std::span<const Vec3> dx, std::span<const Vec3> m,
+                   std::span<Vec3> h) { static_cast<const S*>(s)->add_motion_field(p, d, dx, m, h); };
+    }
+    fused_ = nullptr;
+    if constexpr (requires(const S& bound, const Particles& p, const Domain& d, std::span<const Vec3> v, std::span<Vec3> h,
+                           const StepContext& ctx) { bound.add_forces_and_motion_field(p, d, v, v, h, h, ctx); }) {
+      fused_ = [](const void* s, const Particles& p, const Domain& d, std::span<const Vec3> m, std::span<const Vec3> dx,
+                  std::span<Vec3> f, std::span<Vec3> h, const StepContext& ctx) {
+        static_cast<const S*>(s)->add_forces_and_motion_field(p, d, m, dx, f, h, ctx);
+      };
+    }
+  }
+  /// force = the Sum's forces for the moments [N], field = their first-order motion field for
+  /// the displacements [A/m] (both overwritten): one pass where the Sum has
+  /// `add_forces_and_motion_field` (SlabEwaldSum's dense mode reads each stored pair gradient
+  /// once), else the two.
+  void forces_and_motion_field(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
+                               std::span<const Vec3> displacement_m, std::span<Vec3> force_N, std::span<Vec3> field_A_m,
+                               const StepContext& ctx) const {
+    if (fused_ == nullptr) {
+      forces(particles, domain, moment_A_m2, force_N, ctx);
+      motion_field(particles, domain, displacement_m, moment_A_m2, field_A_m);
+      return;
+    }
+    std::fill(force_N.begin(), force_N.end(), Vec3::Zero());
+    std::fill(field_A_m.begin(), field_A_m.end(), Vec3::Zero());
+    fused_(sum_, particles, domain, moment_A_m2, displacement_m, force_N, field_A_m, ctx);
+  }
+  /// Whether the bound Sum has `add_motion_field`.
+  [[nodiscard]] bool has_motion_field() const noexcept { return motion_ != nullptr; }
+  /// field[i] = the first-order change of sum_j G_ij m_j for the displacements [A/m] (overwrites).
+  void motion_field(const Particles& particles, const Domain& domain, std::span<const Vec3> displacement_m,
+                    std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const {
+    std::fill(field_A_m.begin(), field_A_m.end(), Vec3::Zero());
+    motion_(sum_, particles, domain, displacement_m, moment_A_m2, field_A_m);
   }
   void reset() noexcept {
+    fused_ = nullptr;
+    motion_ = nullptr;
     sum_ = nullptr;
     apply_ = nullptr;
     prepare_ = nullptr;
@@ -79,6 +121,10 @@ class FieldProduct {
   void (*prepare_)(void*, const Particles&, const Domain&, const StepContext&) = nullptr;
   void (*add_forces_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<Vec3>,
                       const StepContext&) = nullptr;
+  void (*motion_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<const Vec3>,
+                  std::span<Vec3>) = nullptr;
+  void (*fused_)(const void*, const Particles&, const Domain&, std::span<const Vec3>, std::span<const Vec3>,
+                 std::span<Vec3>, std::span<Vec3>, const StepContext&) = nullptr;
 };
 
 /// H_far of the change `change_A_m2` into `field_A_m` (resized), the sweep pairs being the first
@@ -101,6 +147,41 @@ void far_field_of_change(const FieldProduct& product, const Particles& particles
   }
 }
 
+/// The far pairs' and images' first-order field of the particles' motion since the solve,
+///
+///     H_motion,i = sum_j (dG_ij / dd) . (dx_j - dx_i) m_j - sum_{j in sweep pairs of i} (dT / dd)(r^0_ij) . (dx_j - dx_i) m_j,
+///
+/// into `field_A_m` (resized): the Sum's motion field at the solve's positions (`particles`)
+/// less the sweep pairs' share, which the sweeps follow at their current separations.
+/// The sweep pairs' share taken out of a Sum's motion field `field_A_m` (far_motion_field).
+template <class Pair, DipoleKernel Kernel>
+void take_out_sweep_pairs_motion(const Particles& particles, std::span<const Pair> pairs, std::size_t sweep_pairs,
+                                 const Kernel& kernel, std::span<const Vec3> displacement_m,
+                                 std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) {
+  const auto a = particles.radius();
+  for (std::size_t k = 0; k < sweep_pairs; ++k) {
+    const Pair& p = pairs[k];
+    const double r = p.reference_separation_m.norm();
+    if (!(r > 0.0)) continue;
+    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
+    const Vec3 unit = p.reference_separation_m / r;
+    const Vec3 delta = displacement_m[p.j] - displacement_m[p.i];
+    field_A_m[p.i] -= c.field_change(unit, r, moment_A_m2[p.j], delta);
+    field_A_m[p.j] -= c.field_change(unit, r, moment_A_m2[p.i], delta);
+  }
+}
+
+template <class Pair, DipoleKernel Kernel>
+void far_motion_field(const FieldProduct& product, const Particles& particles, const Domain& domain,
+                      std::span<const Pair> pairs, std::size_t sweep_pairs, const Kernel& kernel,
+                      std::span<const Vec3> displacement_m, std::span<const Vec3> moment_A_m2,
+                      std::vector<Vec3>& field_A_m) {
+  field_A_m.resize(particles.size());
+  product.motion_field(particles, domain, displacement_m, moment_A_m2, field_A_m);
+  take_out_sweep_pairs_motion(particles, pairs, sweep_pairs, kernel, displacement_m, moment_A_m2,
+                              std::span<Vec3>(field_A_m));
+}
+
 }  // namespace mrfluid::magnetic::detail
 
 namespace mrfluid::magnetic::detail {
@@ -113,17 +194,15 @@ namespace mrfluid::magnetic::detail {
 ///
 /// into `force_change_N` (resized); `reference_force_N` = F_sum(m_ref), and `scratch` holds
 /// F_sum(m). The pair terms cancel in pairs: the change conserves momentum.
+/// far_force_of_change with F_sum(m) given (`sum_force_N`, e.g. from a fused pass).
 template <class Pair, DipoleKernel Kernel>
-void far_force_of_change(const FieldProduct& product, const Particles& particles, const Domain& domain,
-                         const StepContext& ctx, std::span<const Pair> pairs, const Kernel& kernel,
-                         std::span<const Vec3> moment_A_m2, std::span<const Vec3> reference_A_m2,
-                         std::span<const Vec3> reference_force_N, std::vector<Vec3>& scratch,
-                         std::vector<Vec3>& force_change_N) {
+void far_force_change_from(const Particles& particles, std::span<const Pair> pairs, const Kernel& kernel,
+                           std::span<const Vec3> moment_A_m2, std::span<const Vec3> reference_A_m2,
+                           std::span<const Vec3> sum_force_N, std::span<const Vec3> reference_force_N,
+                           std::vector<Vec3>& force_change_N) {
   const Index n = particles.size();
-  scratch.resize(n);
-  product.forces(particles, domain, moment_A_m2, scratch, ctx);
   force_change_N.resize(n);
-  for (Index i = 0; i < n; ++i) force_change_N[i] = scratch[i] - reference_force_N[i];
+  for (Index i = 0; i < n; ++i) force_change_N[i] = sum_force_N[i] - reference_force_N[i];
   const auto a = particles.radius();
   for (const Pair& p : pairs) {
     const double r = p.reference_separation_m.norm();
@@ -135,6 +214,17 @@ void far_force_of_change(const FieldProduct& product, const Particles& particles
     force_change_N[p.i] -= change;
     force_change_N[p.j] += change;
   }
+}
+
+template <class Pair, DipoleKernel Kernel>
+void far_force_of_change(const FieldProduct& product, const Particles& particles, const Domain& domain,
+                         const StepContext& ctx, std::span<const Pair> pairs, const Kernel& kernel,
+                         std::span<const Vec3> moment_A_m2, std::span<const Vec3> reference_A_m2,
+                         std::span<const Vec3> reference_force_N, std::vector<Vec3>& scratch,
+                         std::vector<Vec3>& force_change_N) {
+  scratch.resize(particles.size());
+  product.forces(particles, domain, moment_A_m2, scratch, ctx);
+  far_force_change_from(particles, pairs, kernel, moment_A_m2, reference_A_m2, scratch, reference_force_N, force_change_N);
 }
 
 }  // namespace mrfluid::magnetic::detail

@@ -74,6 +74,13 @@
 /// extrapolated its moments' part at each solve (for m^0 - m^(-1)) joins the share of the
 /// extrapolation this policy follows. In the paper scene it takes the K = 80 error from 4.6e-3
 /// to 3.6e-3 (docs/performance.md).
+/// With `far_motion` (off by default; L > 0) the far pairs' and images' field on the moments
+/// also follows the particles' motion since the solve at each product: the Sum's first-order
+/// field of the displacements, `add_motion_field` (dipole_sum.hpp; per pair (dG_ij / dd) .
+/// (dx_j - dx_i) m_j for the last step's moments), less the sweep pairs' share ((dT / dd)(r^0),
+/// DipoleCoupling::field_change), held until the next product; the rest field is then not
+/// extrapolated (the forces still are). The far motion is not on a line through the solves
+/// where contacts form within an interval (docs/magnetics.md).
 /// G comes from the slow MutualDipoles through `follow_slow`, which a Simulation calls before
 /// each evaluation when the MutualDipoles comes earlier in its force set (a caller that drives
 /// the policy by hand calls it before each compute_field); L > 0 without it is refused. The
@@ -86,8 +93,8 @@
 /// What stays lagged: the far pairs' response to the near block's change of moments (a contact
 /// that snaps shut changes its moments by percents within a few steps, and that is not on a line
 /// through the solves) unless L > 0, and between products then; without
-/// extrapolation the far pairs and the other periodic images (the smooth part of the slab sum,
-/// with the slab's demagnetization) in H_rest and their forces, the
+/// extrapolation (or far_motion for the field) the far pairs and the other periodic images (the
+/// smooth part of the slab sum, with the slab's demagnetization) in H_rest and their forces, the
 /// change of G along the path, and pairs that came within reach after the solve (they are taken
 /// from the next solve on). Its stored energy is that of NearFieldCorrection, the pair energies'
 /// change at the held moments (the moments' update does work that the ledger does not book).
@@ -101,7 +108,8 @@
 /// moment_reach_gap_m in [0, reach_gap_m], or < 0 (the default) for the whole reach: only the
 /// near pairs within it enter the sweeps (the others' fields on the moments stay at the
 /// solve's, in H_rest), while every near pair's force follows; far_field_interval_steps in
-/// [0, 1e6] (0, the default: off); far_forces (true).
+/// [0, 1e6] (0, the default: off); far_forces (true); far_motion (false; needs L > 0 and a Sum
+/// with add_motion_field).
 /// Cost per step: one kernel evaluation per near pair (its force at the solve is kept) and two
 /// fields per pair of the sweeps and sweep; O(N) besides. The loops are in near_block.hpp: by
 /// pairs on one thread below 2048 particles, gathered per particle on the OpenMP threads from
@@ -178,6 +186,10 @@ class NearFieldUpdate {
                             "0 unless the slow MutualDipoles is followed (follow_slow; a Simulation does it when "
                             "the MutualDipoles comes earlier in the force set)");
     }
+    if (parameters_.far_motion && !far_product_.has_motion_field()) {
+      throw InvalidArgument("NearFieldUpdateParameters::far_motion", "true",
+                            "false unless the slow MutualDipoles' Sum has add_motion_field (SlabEwaldSum)");
+    }
     const Index n = particles.size();
     correction_.assign(n, Vec3::Zero());
     if (ctx.slow_refresh) {
@@ -196,6 +208,7 @@ class NearFieldUpdate {
       updated_ = held_;
       far_field_.assign(n, Vec3::Zero());
       far_force_.clear();
+      motion_field_.clear();
       return;
     }
     ++steps_since_solve_;
@@ -217,13 +230,14 @@ class NearFieldUpdate {
     for (Index i = 0; i < n; ++i) {
       moved_field_[i] = rest_field_[i] + applied_gradient_[i] * domain.minimum_image(x[i] - base_position_[i]);
     }
-    // With the slow forces extrapolated, the rest of the field is extrapolated at the same f,
-    // and the near pairs' and the applied field's share of the extrapolated forces is taken out
-    // (this policy follows those itself).
+    // With the slow forces extrapolated, the rest of the field is extrapolated at the same f
+    // (unless far_motion follows the motion itself), and the near pairs' and the applied
+    // field's share of the extrapolated forces is taken out (this policy follows those itself).
     const double f = has_rates_ ? ctx.slow_extrapolation : 0.0;
     if (f != 0.0) {
+      const double field_f = parameters_.far_motion ? 0.0 : f;
       for (Index i = 0; i < n; ++i) {
-        moved_field_[i] += f * rest_field_change_[i];
+        moved_field_[i] += field_f * rest_field_change_[i];
         correction_[i] -= f * followed_force_change_[i];
       }
     }
@@ -242,17 +256,37 @@ class NearFieldUpdate {
         }
         detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
                                     kernel_, change_, far_field_);
-        if (parameters_.far_forces) {
-          if (solve_sum_force_.size() != n) {  // after a checkpoint's load
-            solve_sum_force_.resize(n);
-            far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
-          }
-          detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, std::span<const NearFieldPair>(pairs_), kernel_,
-                                      updated_, held_, solve_sum_force_, sum_force_, far_force_);
+        if (parameters_.far_forces && solve_sum_force_.size() != n) {  // after a checkpoint's load
+          solve_sum_force_.resize(n);
+          far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
+        }
+        if (parameters_.far_motion) {  // the displacements since the solve, at this step
+          displacement_.resize(n);
+          for (Index i = 0; i < n; ++i) displacement_[i] = domain.minimum_image(x[i] - solve_position_[i]);
+        }
+        const std::span<const NearFieldPair> pairs(pairs_);
+        if (parameters_.far_forces && parameters_.far_motion) {  // one pass over the Sum's pairs for both
+          sum_force_.resize(n);
+          motion_field_.resize(n);
+          far_product_.forces_and_motion_field(solve_particles_, domain, updated_, displacement_, sum_force_, motion_field_,
+                                               ctx);
+          detail::far_force_change_from(solve_particles_, pairs, kernel_, updated_, held_, sum_force_, solve_sum_force_,
+                                        far_force_);
+          detail::take_out_sweep_pairs_motion(solve_particles_, pairs, sweep_pairs_, kernel_, displacement_, updated_,
+                                              std::span<Vec3>(motion_field_));
+        } else if (parameters_.far_forces) {
+          detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, pairs, kernel_, updated_, held_,
+                                      solve_sum_force_, sum_force_, far_force_);
+        } else if (parameters_.far_motion) {
+          detail::far_motion_field(far_product_, solve_particles_, domain, pairs, sweep_pairs_, kernel_, displacement_,
+                                   updated_, motion_field_);
         }
       }
       if (far_field_.size() == n) {
         for (Index i = 0; i < n; ++i) moved_field_[i] += far_field_[i];
+      }
+      if (motion_field_.size() == n) {
+        for (Index i = 0; i < n; ++i) moved_field_[i] += motion_field_[i];
       }
     }
     // Continued from the last step's moments unless a sweep was refused since the solve (a
@@ -329,6 +363,7 @@ class NearFieldUpdate {
     out.write(steps_since_solve_);
     out.write(far_field_);
     out.write(far_force_);
+    out.write(motion_field_);
   }
   void load(InArchive& in) {
     in.read(pairs_);
@@ -349,6 +384,7 @@ class NearFieldUpdate {
     in.read(steps_since_solve_);
     in.read(far_field_);
     in.read(far_force_);
+    in.read(motion_field_);
     solve_particles_valid_ = false;
     idle_ = nothing_to_update();
     set_block();
@@ -539,6 +575,8 @@ class NearFieldUpdate {
   std::vector<Vec3> far_field_;        ///< H_far of m - m^0 at the last product [A/m]
   std::vector<Vec3> change_;           ///< scratch: a change of moments [A m^2]
   std::vector<Vec3> far_force_;        ///< dF_far of m - m^0 at the last product [N] (far_forces)
+  std::vector<Vec3> motion_field_;     ///< H_far of the motion since the solve at the last product [A/m] (far_motion)
+  std::vector<Vec3> displacement_;     ///< scratch: x - x^0 (minimum image) [m] (far_motion)
   std::vector<Vec3> solve_sum_force_;  ///< F_sum(m^0) at the solve [N] (far_forces)
   std::vector<Vec3> sum_force_;        ///< scratch: F_sum of the product's moments [N]
   /// The particles at the solve's positions, for G at those positions with any Sum (one that

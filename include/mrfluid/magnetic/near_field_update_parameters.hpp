@@ -32,6 +32,11 @@ struct NearFieldUpdateParameters {
   /// forces follow the moments' change too (the Sum's force pass at the solve's positions, less
   /// the near pairs' share; true), or keep the solve's (false).
   bool far_forces = true;
+  /// With far_field_interval_steps > 0: at each of those steps the far pairs' and images' field
+  /// on the moments also follows the particles' motion since the solve, to first order (the
+  /// Sum's `add_motion_field`, less the sweep pairs' share), instead of the rest field's
+  /// extrapolation along the last two solves (false, the default).
+  bool far_motion = false;
 
   void validate() const {
     require_non_negative("NearFieldUpdateParameters::reach_gap_m", reach_gap_m);
@@ -47,6 +52,10 @@ struct NearFieldUpdateParameters {
     if (far_field_interval_steps < 0 || far_field_interval_steps > 1000000) {
       throw InvalidArgument("NearFieldUpdateParameters::far_field_interval_steps", std::to_string(far_field_interval_steps),
                             "an integer in [0, 1000000] (0: off)");
+    }
+    if (far_motion && far_field_interval_steps == 0) {
+      throw InvalidArgument("NearFieldUpdateParameters::far_motion", "true",
+                            "false unless far_field_interval_steps > 0 (it is 0)");
     }
   }
 };
