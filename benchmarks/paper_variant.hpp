@@ -60,6 +60,7 @@ struct Knobs {
   double near_moment_gap_m = -1.0;  ///< NearFieldUpdateParameters::moment_reach_gap_m (< 0: the whole reach)
   int far_field_interval = 0;       ///< NearFieldUpdateParameters::far_field_interval_steps (0: off)
   bool far_forces = true;           ///< NearFieldUpdateParameters::far_forces
+  bool far_motion = false;          ///< NearFieldUpdateParameters::far_motion
 };
 
 /// `Extra...`: more policies after the paper's (a NearFieldCorrection or NearFieldUpdate), the paper's indices kept.

@@ -29,7 +29,7 @@ def main():
     ref = [r for r in data if r["knob"] == "reference"]
     default = [r for r in data if r["knob"] == "default"]
     markers = {"tolerance": "o", "periodic": "s", "interval": "^", "near": "v", "moments": "P", "table_update": "X",
-               "extrapolate": "h", "restart": "d", "moment_reach": "*", "far_field": "p", "far_forces": "X",
+               "extrapolate": "h", "restart": "d", "moment_reach": "*", "far_field": "p", "far_forces": "X", "far_motion": "8",
                "dt": "D"}
     for knob, marker in markers.items():
         pts = [r for r in data if r["knob"] == knob]
@@ -44,7 +44,8 @@ def main():
         pts.sort(key=lambda r: float(r["s_per_simulated_ms"]))
         x = [float(r["s_per_simulated_ms"]) for r in pts]
         y = [max(float(r["rms_force_error"]), floor) for r in pts]
-        scattered = knob in ("periodic", "extrapolate", "restart", "moment_reach", "far_field", "far_forces")  # several knobs: points, named
+        scattered = knob in ("periodic", "extrapolate", "restart", "moment_reach", "far_field", "far_forces",
+                             "far_motion")  # several knobs: points, named
         ax.plot(x, y, marker=marker, label=knob, linestyle="none" if scattered else "-")
         for r, xi, yi in zip(pts, x, y):
             if knob == "periodic":
@@ -53,6 +54,8 @@ def main():
                 name = r["setting"].replace(" near-field update", "").replace(" extrapolated", "").replace(" slab table=32", "")
                 name = name.replace("from the solve's moments", "restarted").replace("sweeps within", "sw. in")
                 name = name.replace(" 20um 2 sweeps far field every ", " L=").replace(" steps", "")
+                name = name.replace(" 20um 2 sweeps far field and motion every ", " L=") + (
+                    " motion" if knob == "far_motion" else "")
                 ax.annotate(name, (xi, yi), fontsize=6, xytext=(3, 3),
                             textcoords="offset points")
     for r in default:

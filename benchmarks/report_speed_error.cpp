@@ -15,7 +15,9 @@
 // than its forces (NearFieldUpdateParameters::moment_reach_gap_m); the update with the far
 // field of the moments' change every L steps (NearFieldUpdateParameters::
 // far_field_interval_steps, knob far_field, value L), and the same with the far pairs' forces
-// kept at the solve's (NearFieldUpdateParameters::far_forces off, knob far_forces); dt.
+// kept at the solve's (NearFieldUpdateParameters::far_forces off, knob far_forces), and with
+// the far pairs' field on the moments following their motion (NearFieldUpdateParameters::
+// far_motion, knob far_motion, value L); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -45,7 +47,7 @@
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
-//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|far_forces|dt[,...]]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|far_forces|far_motion|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more] [--snapshots 25]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
@@ -250,7 +252,8 @@ Run run_one(Sum sum, const Knobs& k, const Options& o) {
                                             .continue_sweeps = k.continue_sweeps,
                                             .moment_reach_gap_m = k.near_moment_gap_m,
                                             .far_field_interval_steps = k.far_field_interval,
-                                            .far_forces = k.far_forces},
+                                            .far_forces = k.far_forces,
+                                            .far_motion = k.far_motion},
                                            magnetic::paper_magnets(k.polarization_T)}),
                    record, k, o);
   }
@@ -397,6 +400,22 @@ std::vector<Setting> settings(bool more) {
   }
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 16}, {40, 8}, {20, 4}}) {
     far_row(kk, far, false);
+  }
+  // Knob far_motion: the same with the far pairs' and images' field on the moments following
+  // the particles' motion since the solve to first order at each product (the Sum's stored
+  // pair gradients), instead of the rest field's extrapolation.
+  for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 4}, {80, 8}, {80, 16}, {40, 8}, {20, 4}}) {
+    Knobs k = d;
+    k.magnetic_interval = kk;
+    k.near_field_gap_m = 20e-6;
+    k.near_moment_sweeps = 2;
+    k.extrapolate = true;
+    k.far_field_interval = far;
+    k.far_motion = true;
+    s.push_back({"far_motion",
+                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field and motion every " +
+                     std::to_string(far) + " steps extrapolated slab table=32",
+                 static_cast<double>(far), with(slab(32)), k});
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
