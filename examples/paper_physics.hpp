@@ -72,11 +72,12 @@ struct Config {
   /// pairs with surface gaps below `near_field_reach_m` are updated every step with
   /// `near_field_sweeps` Jacobi sweeps (continued from step to step), the rest extrapolated from
   /// the last two solves, and every `near_field_far_interval` steps the far field of the moments'
-  /// change since the solve enters the update, with its far forces. K = 80 with a 20 um reach,
-  /// 2 sweeps and the far field and forces every 16 steps has 0.36% RMS magnetic force error in
-  /// the formation window (the far field without its forces: 0.46%; without the far field, the
-  /// default until 2026-12-20: 0.68%; K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20
-  /// with 20 um and 2 sweeps: 0.23% at about twice the cost per step; docs/performance.md).
+  /// change since the solve enters the update, with its far forces and the far pairs' motion.
+  /// K = 80 with a 20 um reach, 2 sweeps and the far field, forces and motion every 16 steps has
+  /// 0.30% RMS magnetic force error in the formation window (without the motion: 0.36%; the far
+  /// field without its forces: 0.46%; without the far field, the default until 2026-12-20:
+  /// 0.68%; K = 20, 10 um, 4 sweeps, held: 0.54%; K = 20 with 20 um and 2 sweeps and the far
+  /// field every 4 steps: 0.16% at about twice the cost per step; docs/performance.md).
   /// magnetic_extrapolation = false with near_field_reach_m = near_field_sweeps = 0 holds the
   /// forces between solves.
   std::uint64_t magnetic_interval = 80;  ///< steps between mutual-dipole solves
@@ -86,6 +87,10 @@ struct Config {
   /// update (NearFieldUpdateParameters::far_field_interval_steps; 0: off), in [0, 1e6] and
   /// below magnetic_interval to be of use; -1 (the default): automatic, far_field_interval(c).
   int near_field_far_interval = -1;
+  /// With the far field on (far_field_interval(c) > 0) and K >= 40: at each of its steps the far
+  /// pairs' field on the moments also follows the particles' motion since the solve, to first
+  /// order (NearFieldUpdateParameters::far_motion), instead of being extrapolated; far_motion(c).
+  bool near_field_far_motion = true;
   /// Between solves the slow forces and the rest of the field are extrapolated along the line
   /// through the last two solves (integrate/slow_field_hold.hpp), instead of held.
   bool magnetic_extrapolation = true;
@@ -113,6 +118,14 @@ struct Config {
 inline int far_field_interval(const Config& c) {
   if (c.near_field_far_interval >= 0) return c.near_field_far_interval;
   return c.magnetic_interval >= 10 ? static_cast<int>(std::min<std::uint64_t>(c.magnetic_interval / 5, 1000000)) : 0;
+}
+
+/// Whether the update follows the far pairs' motion: near_field_far_motion where the far field
+/// is on and K >= 40. Below, an interval (under 4 us) is shorter than the particles' relaxation
+/// time (~4.4 us), their motion lies on the line through the solves, and the extrapolation is
+/// the better of the two (K = 20: 1.58e-3 against 1.70e-3; docs/performance.md).
+inline bool far_motion(const Config& c) {
+  return c.near_field_far_motion && far_field_interval(c) > 0 && c.magnetic_interval >= 40;
 }
 
 inline Particles paper_particles(const Domain& box, std::uint64_t seed) {
@@ -168,7 +181,8 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                                                             .contact_stiffness_N_m = c.contact_stiffness_N_m}},
                         NearField{{.reach_gap_m = c.near_field_reach_m,
                                    .moment_sweeps = c.near_field_sweeps,
-                                   .far_field_interval_steps = far_field_interval(c)},
+                                   .far_field_interval_steps = far_field_interval(c),
+                                   .far_motion = far_motion(c)},
                                   magnetic::paper_magnets(c.polarization_T)}};
 
   Particles particles = paper_particles(box, c.seed);

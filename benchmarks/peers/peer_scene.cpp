@@ -27,8 +27,11 @@
 //   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
 //                   dipoles, Schiller-Naumann + added mass + rotational drag, a solve every
 //                   K = 80 steps, the far part extrapolated and magnetic::NearFieldUpdate in
-//                   between: reach 20 um, 2 sweeps, the far field of the moments' change every
-//                   16 steps; 0.46% RMS force error in docs/performance.md)
+//                   between: reach 20 um, 2 sweeps, the far field of the moments' change, its
+//                   far forces and the far pairs' motion every 16 steps; docs/performance.md
+//                   has its RMS force error)
+//   paper_no_motion the same without the far pairs' motion (the default until 2026-12-20 21:30
+//                   UTC; 0.36%)
 //   paper_no_far    the same without the far field of the moments' change (the default until
 //                   2026-12-20 13:40 UTC; 0.68%)
 //   paper_k20       the default until the extrapolation: K = 20 with the update, the slow forces
@@ -137,10 +140,12 @@ magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetiza
 
 /// The paper scene with `c`'s defaults (`far`: with the far field of the moments' change), or
 /// with K = `interval` and the forces held between solves.
-double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0, bool far = true) {
+double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0, bool far = true,
+                   bool motion = true) {
   Config c;
   c.seed = seed;
   if (!far) c.near_field_far_interval = 0;
+  c.near_field_far_motion = motion;
   if (interval > 0) {
     c.magnetic_interval = interval;
     c.near_field_reach_m = 0.0;
@@ -211,6 +216,7 @@ int main(int argc, char** argv) {
     }
     if (mode == "paper") us = paper_scene(steps, seed);
     if (mode == "paper_no_far") us = paper_scene(steps, seed, 0, false);
+    if (mode == "paper_no_motion") us = paper_scene(steps, seed, 0, true, false);
     if (mode == "paper_held") us = paper_scene(steps, seed, 10);
     if (mode == "paper_k20") us = paper_k20_held(steps, seed);
     if (mode == "paper_k1") us = paper_scene(steps, seed, 1);

@@ -124,6 +124,17 @@ TEST_CASE("paper flags: an output path that is a file, and good flags that are t
   const Outcome held = parse(paper::Scene::chain_formation, {"--output", (dir / "ok").string(), "--no-magnetic-extrapolation"});
   CHECK(held.status == -1);
   CHECK_FALSE(held.config.magnetic_extrapolation);
+  CHECK(good.config.near_field_far_motion);  // the default
+  const Outcome no_motion = parse(paper::Scene::chain_formation, {"--output", (dir / "ok").string(), "--no-near-field-far-motion"});
+  CHECK(no_motion.status == -1);
+  CHECK_FALSE(no_motion.config.near_field_far_motion);
+  CHECK(paper::far_motion(good.config));
+  paper::Config no_far = good.config;
+  no_far.near_field_far_interval = 0;
+  CHECK_FALSE(paper::far_motion(no_far));  // only with the far field
+  paper::Config short_interval = good.config;
+  short_interval.magnetic_interval = 20;
+  CHECK_FALSE(paper::far_motion(short_interval));  // and from K = 40 on
   CHECK(std::filesystem::is_directory(dir / "ok"));
   CHECK(dir.entries().size() == 2);  // a_file and ok; the write probe is gone
   const Outcome help = parse(paper::Scene::chain_formation, {"--help"});
