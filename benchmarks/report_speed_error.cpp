@@ -381,41 +381,33 @@ std::vector<Setting> settings(bool more) {
   // 32-cell table. L = 0: the same without it (at K = 80, the paper scenes' default), for the
   // time per step. Knob far_forces: the same with the far forces kept at the solve's (the rows
   // of the far-field knob before 2026-12-20, 18:40 UTC).
-  auto far_row = [&](std::uint64_t kk, int far, bool far_forces) {
+  // Knob far_motion: the same with the far pairs' and images' field on the moments following
+  // the particles' motion since the solve to first order at each product (the Sum's stored
+  // pair gradients), instead of the rest field's extrapolation.
+  auto far_row = [&](std::uint64_t kk, int far, const std::string& knob) {
     Knobs k = d;
     k.magnetic_interval = kk;
     k.near_field_gap_m = 20e-6;
     k.near_moment_sweeps = 2;
     k.extrapolate = true;
     k.far_field_interval = far;
-    k.far_forces = far_forces;
-    s.push_back({far_forces ? "far_field" : "far_forces",
-                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field every " + std::to_string(far) +
-                     (far_forces ? " steps" : " steps without its forces") + " extrapolated slab table=32",
+    k.far_forces = knob != "far_forces";
+    k.far_motion = knob == "far_motion";
+    s.push_back({knob,
+                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field" +
+                     (k.far_motion ? " and motion" : "") + " every " + std::to_string(far) +
+                     (k.far_forces ? " steps" : " steps without its forces") + " extrapolated slab table=32",
                  static_cast<double>(far), with(slab(32)), k});
   };
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{
            {80, 0}, {80, 4}, {80, 8}, {80, 16}, {80, 32}, {40, 0}, {40, 8}, {20, 0}, {20, 4}}) {
-    far_row(kk, far, true);
+    far_row(kk, far, "far_field");
   }
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 16}, {40, 8}, {20, 4}}) {
-    far_row(kk, far, false);
+    far_row(kk, far, "far_forces");
   }
-  // Knob far_motion: the same with the far pairs' and images' field on the moments following
-  // the particles' motion since the solve to first order at each product (the Sum's stored
-  // pair gradients), instead of the rest field's extrapolation.
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 4}, {80, 8}, {80, 16}, {40, 8}, {20, 4}}) {
-    Knobs k = d;
-    k.magnetic_interval = kk;
-    k.near_field_gap_m = 20e-6;
-    k.near_moment_sweeps = 2;
-    k.extrapolate = true;
-    k.far_field_interval = far;
-    k.far_motion = true;
-    s.push_back({"far_motion",
-                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field and motion every " +
-                     std::to_string(far) + " steps extrapolated slab table=32",
-                 static_cast<double>(far), with(slab(32)), k});
+    far_row(kk, far, "far_motion");
   }
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;

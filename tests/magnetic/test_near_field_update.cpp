@@ -399,6 +399,14 @@ std::vector<std::vector<Vec3>> far_run(Solve& solve, int interval, int steps, Up
   return moments;
 }
 
+/// The moments m of the dense system a m = b, per particle.
+std::vector<Vec3> solved_moments(const Eigen::MatrixXd& a, const Eigen::VectorXd& b) {
+  const Eigen::VectorXd m = a.partialPivLu().solve(b);
+  std::vector<Vec3> moments(static_cast<std::size_t>(m.size() / 3));
+  for (std::size_t i = 0; i < moments.size(); ++i) moments[i] = m.segment<3>(static_cast<Eigen::Index>(3 * i));
+  return moments;
+}
+
 /// The system the far-field update converges to, solved densely: with G^0 the isolated
 /// interaction matrix at the solve's positions, N^0 and N the near pairs' blocks at the solve's
 /// and the current separations,  (1/alpha - G^0 + N^0 - N) m = H_ext(x).
@@ -421,10 +429,7 @@ std::vector<Vec3> far_fixed_point() {
       a.block<3, 3>(static_cast<Eigen::Index>(3 * i), static_cast<Eigen::Index>(3 * j)) += block(before, i, j) - block(after, i, j);
     }
   }
-  const Eigen::VectorXd m = a.partialPivLu().solve(b);
-  std::vector<Vec3> moments(n);
-  for (Index i = 0; i < n; ++i) moments[i] = m.segment<3>(static_cast<Eigen::Index>(3 * i));
-  return moments;
+  return solved_moments(a, b);
 }
 }  // namespace
 
@@ -487,14 +492,15 @@ Particles part_moved(double fraction) {
   return p;
 }
 
-/// The moments after `steps` steps at `after`, the far field every step, with or without far_motion.
-std::vector<Vec3> motion_run(Solve& solve, const Particles& after_positions, bool far_motion, int steps) {
-  Particles before = configuration(false), after = after_positions;
+/// Solves at configuration(false), then runs `update` for `steps` steps at `after` (the solve's
+/// moments in it), handing it the solve's MutualDipoles before each evaluation, and calls
+/// each_step(update) after each step.
+template <class EachStep>
+void run_after_solve(Solve& solve, Update& update, Particles after, int steps, EachStep&& each_step) {
+  Particles before = configuration(false);
   const Evaluation held = evaluate(solve, before);
   std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
   std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
-  Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 1, .far_motion = far_motion},
-                LinearField{});
   FlagBuffer flags;
   std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
   FieldOutput out{f, t, m, 0.0};
@@ -503,8 +509,16 @@ std::vector<Vec3> motion_run(Solve& solve, const Particles& after_positions, boo
   for (int step = 1; step <= steps; ++step) {
     update.follow_slow(solve);
     update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
+    each_step(update);
   }
   CHECK(flags.size() == 0);
+}
+
+/// The moments after `steps` steps at `after`, the far field every step, with or without far_motion.
+std::vector<Vec3> motion_run(Solve& solve, const Particles& after, bool far_motion, int steps) {
+  Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 1, .far_motion = far_motion},
+                LinearField{});
+  run_after_solve(solve, update, after, steps, [](const Update&) {});
   return {update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end()};
 }
 
@@ -534,10 +548,7 @@ std::vector<Vec3> motion_fixed_point(const Particles& after) {
       }
     }
   }
-  const Eigen::VectorXd m = a.partialPivLu().solve(b);
-  std::vector<Vec3> moments(n);
-  for (Index i = 0; i < n; ++i) moments[i] = m.segment<3>(static_cast<Eigen::Index>(3 * i));
-  return moments;
+  return solved_moments(a, b);
 }
 }  // namespace
 
@@ -590,26 +601,14 @@ struct FarForceRun {
   std::vector<Vec3> correction, moment, previous_moment;
 };
 FarForceRun far_force_run(Solve& solve, bool far_forces, int steps) {
-  Particles before = configuration(false), after = configuration(true);
-  const Evaluation held = evaluate(solve, before);
-  std::copy(held.moment.begin(), held.moment.end(), before.magnetic_moment().begin());
-  std::copy(held.moment.begin(), held.moment.end(), after.magnetic_moment().begin());
   Update update({.reach_gap_m = 0.7 * kA, .moment_sweeps = 2, .far_field_interval_steps = 1, .far_forces = far_forces},
                 LinearField{});
-  FlagBuffer flags;
-  std::vector<Vec3> f(before.size(), Vec3::Zero()), t = f, m = f;
-  FieldOutput out{f, t, m, 0.0};
-  update.follow_slow(solve);
-  update.compute_field(before, kOpen, StepContext{0.0, 1e-7, 0, &kOpen, &flags, true}, out);
   FarForceRun run;
-  for (int step = 1; step <= steps; ++step) {
+  run_after_solve(solve, update, configuration(true), steps, [&](const Update& u) {
     run.previous_moment = run.moment;
-    update.follow_slow(solve);
-    update.compute_field(after, kOpen, StepContext{1e-7 * step, 1e-7, static_cast<std::uint64_t>(step), &kOpen, &flags, false}, out);
-    run.moment.assign(update.updated_moments_A_m2().begin(), update.updated_moments_A_m2().end());
-  }
+    run.moment.assign(u.updated_moments_A_m2().begin(), u.updated_moments_A_m2().end());
+  });
   run.correction.assign(update.last_correction_N().begin(), update.last_correction_N().end());
-  CHECK(flags.size() == 0);
   return run;
 }
 }  // namespace

@@ -10,7 +10,8 @@
 /// the slab's demagnetization included. NearFieldUpdate passes the particles at the solve's
 /// positions, so that G is the solve's for any Sum (SlabEwaldSum's dense matrix is), and T(r^0),
 /// the pair tensor at the separation recorded at the solve, takes out exactly the sweep pairs'
-/// blocks, as the update's rest field leaves them out.
+/// blocks, as the update's rest field leaves them out. With far_motion, the Sum's first-order
+/// field of the particles' motion since the solve, less the sweep pairs' share, likewise.
 
 #include "mrfluid/core/domain.hpp"
 #include "mrfluid/core/interaction.hpp"
@@ -25,7 +26,7 @@
 
 namespace mrfluid::magnetic::detail {
 
-/// A non-owning handle on a Sum's `apply` and `add_forces` (and `prepare`, for after a
+/// A non-owning handle on a Sum's `apply`, `add_forces`, its optional motion field passes (and `prepare`, for after a
 /// checkpoint's load, which does not store the Sum's set-up), set for one evaluation (NearFieldUpdate::follow_slow) and
 /// cleared after it, so that a copied or moved Simulation never calls through a stale one.
 class FieldProduct {
@@ -127,6 +128,18 @@ class FieldProduct {
                  std::span<Vec3>, std::span<Vec3>, const StepContext&) = nullptr;
 };
 
+/// Calls visit(pair, coupling, unit, r) for each of `pairs` at its recorded separation r^0 > 0
+/// (members i, j and reference_separation_m, as NearFieldPair), the kernel's coupling there.
+template <class Pair, DipoleKernel Kernel, class Visit>
+void for_each_recorded_pair(const Particles& particles, std::span<const Pair> pairs, const Kernel& kernel, Visit&& visit) {
+  const auto a = particles.radius();
+  for (const Pair& p : pairs) {
+    const double r = p.reference_separation_m.norm();
+    if (!(r > 0.0)) continue;
+    visit(p, kernel.coupling(r, a[p.i], a[p.j]), Vec3(p.reference_separation_m / r), r);
+  }
+}
+
 /// H_far of the change `change_A_m2` into `field_A_m` (resized), the sweep pairs being the first
 /// `sweep_pairs` of `pairs` (members i, j and reference_separation_m, as NearFieldPair).
 template <class Pair, DipoleKernel Kernel>
@@ -135,16 +148,24 @@ void far_field_of_change(const FieldProduct& product, const Particles& particles
                          std::span<const Vec3> change_A_m2, std::vector<Vec3>& field_A_m) {
   field_A_m.resize(particles.size());
   product(particles, domain, change_A_m2, field_A_m);
-  const auto a = particles.radius();
-  for (std::size_t k = 0; k < sweep_pairs; ++k) {
-    const Pair& p = pairs[k];
-    const double r = p.reference_separation_m.norm();
-    if (!(r > 0.0)) continue;
-    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
-    const Vec3 unit = p.reference_separation_m / r;
-    field_A_m[p.i] -= c.field(unit, change_A_m2[p.j]);
-    field_A_m[p.j] -= c.field(unit, change_A_m2[p.i]);
-  }
+  for_each_recorded_pair(particles, pairs.first(sweep_pairs), kernel,
+                         [&](const Pair& p, const DipoleCoupling& c, const Vec3& unit, double /*r*/) {
+                           field_A_m[p.i] -= c.field(unit, change_A_m2[p.j]);
+                           field_A_m[p.j] -= c.field(unit, change_A_m2[p.i]);
+                         });
+}
+
+/// The sweep pairs' share taken out of a Sum's motion field `field_A_m` (far_motion_field).
+template <class Pair, DipoleKernel Kernel>
+void take_out_sweep_pairs_motion(const Particles& particles, std::span<const Pair> pairs, std::size_t sweep_pairs,
+                                 const Kernel& kernel, std::span<const Vec3> displacement_m,
+                                 std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) {
+  for_each_recorded_pair(particles, pairs.first(sweep_pairs), kernel,
+                         [&](const Pair& p, const DipoleCoupling& c, const Vec3& unit, double r) {
+                           const Vec3 delta = displacement_m[p.j] - displacement_m[p.i];
+                           field_A_m[p.i] -= c.field_change(unit, r, moment_A_m2[p.j], delta);
+                           field_A_m[p.j] -= c.field_change(unit, r, moment_A_m2[p.i], delta);
+                         });
 }
 
 /// The far pairs' and images' first-order field of the particles' motion since the solve,
@@ -153,24 +174,6 @@ void far_field_of_change(const FieldProduct& product, const Particles& particles
 ///
 /// into `field_A_m` (resized): the Sum's motion field at the solve's positions (`particles`)
 /// less the sweep pairs' share, which the sweeps follow at their current separations.
-/// The sweep pairs' share taken out of a Sum's motion field `field_A_m` (far_motion_field).
-template <class Pair, DipoleKernel Kernel>
-void take_out_sweep_pairs_motion(const Particles& particles, std::span<const Pair> pairs, std::size_t sweep_pairs,
-                                 const Kernel& kernel, std::span<const Vec3> displacement_m,
-                                 std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) {
-  const auto a = particles.radius();
-  for (std::size_t k = 0; k < sweep_pairs; ++k) {
-    const Pair& p = pairs[k];
-    const double r = p.reference_separation_m.norm();
-    if (!(r > 0.0)) continue;
-    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
-    const Vec3 unit = p.reference_separation_m / r;
-    const Vec3 delta = displacement_m[p.j] - displacement_m[p.i];
-    field_A_m[p.i] -= c.field_change(unit, r, moment_A_m2[p.j], delta);
-    field_A_m[p.j] -= c.field_change(unit, r, moment_A_m2[p.i], delta);
-  }
-}
-
 template <class Pair, DipoleKernel Kernel>
 void far_motion_field(const FieldProduct& product, const Particles& particles, const Domain& domain,
                       std::span<const Pair> pairs, std::size_t sweep_pairs, const Kernel& kernel,
@@ -186,14 +189,6 @@ void far_motion_field(const FieldProduct& product, const Particles& particles, c
 
 namespace mrfluid::magnetic::detail {
 
-/// The change of the far pairs' and images' forces [N] when the moments go from `reference` to
-/// `moment` at the solve's positions (the Sum's force pass, exact for its bilinear forces, less
-/// every near pair's force change at its recorded separation, which the update follows itself),
-///
-///     dF_far,i = F_sum,i(m) - F_sum,i(m_ref) - sum_{j near i} [F_ij(m_i, m_j, r^0_ij) - F_ij(m_ref,i, m_ref,j, r^0_ij)],
-///
-/// into `force_change_N` (resized); `reference_force_N` = F_sum(m_ref), and `scratch` holds
-/// F_sum(m). The pair terms cancel in pairs: the change conserves momentum.
 /// far_force_of_change with F_sum(m) given (`sum_force_N`, e.g. from a fused pass).
 template <class Pair, DipoleKernel Kernel>
 void far_force_change_from(const Particles& particles, std::span<const Pair> pairs, const Kernel& kernel,
@@ -203,19 +198,22 @@ void far_force_change_from(const Particles& particles, std::span<const Pair> pai
   const Index n = particles.size();
   force_change_N.resize(n);
   for (Index i = 0; i < n; ++i) force_change_N[i] = sum_force_N[i] - reference_force_N[i];
-  const auto a = particles.radius();
-  for (const Pair& p : pairs) {
-    const double r = p.reference_separation_m.norm();
-    if (!(r > 0.0)) continue;
-    const DipoleCoupling c = kernel.coupling(r, a[p.i], a[p.j]);
-    const Vec3 unit = p.reference_separation_m / r;
+  for_each_recorded_pair(particles, pairs, kernel, [&](const Pair& p, const DipoleCoupling& c, const Vec3& unit, double r) {
     const Vec3 change = c.force_on_i(unit, r, moment_A_m2[p.i], moment_A_m2[p.j]) -
                         c.force_on_i(unit, r, reference_A_m2[p.i], reference_A_m2[p.j]);
     force_change_N[p.i] -= change;
     force_change_N[p.j] += change;
-  }
+  });
 }
 
+/// The change of the far pairs' and images' forces [N] when the moments go from `reference` to
+/// `moment` at the solve's positions (the Sum's force pass, exact for its bilinear forces, less
+/// every near pair's force change at its recorded separation, which the update follows itself),
+///
+///     dF_far,i = F_sum,i(m) - F_sum,i(m_ref) - sum_{j near i} [F_ij(m_i, m_j, r^0_ij) - F_ij(m_ref,i, m_ref,j, r^0_ij)],
+///
+/// into `force_change_N` (resized); `reference_force_N` = F_sum(m_ref), and `scratch` holds
+/// F_sum(m). The pair terms cancel in pairs: the change conserves momentum.
 template <class Pair, DipoleKernel Kernel>
 void far_force_of_change(const FieldProduct& product, const Particles& particles, const Domain& domain,
                          const StepContext& ctx, std::span<const Pair> pairs, const Kernel& kernel,
