@@ -22,6 +22,8 @@
 #include "mrfluid/magnetic/runaway_overlap.hpp"
 #include "mrfluid/magnetic/saturating_magnetization.hpp"
 #include "mrfluid/magnetic/slab_ewald.hpp"
+#include "mrfluid/magnetic/slab_ewald_lattice.hpp"
+#include "mrfluid/magnetic/slab_ewald_pairs.hpp"
 #include "mrfluid/magnetic/slab_ewald_sum.hpp"
 #include "mrfluid/magnetic/slab_ewald_table.hpp"
 #include "mrfluid/magnetic/tensor_gradient.hpp"

@@ -44,20 +44,16 @@
 #include "mrfluid/magnetic/dense_interaction_matrix.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/dipole_sum.hpp"
-#include "mrfluid/magnetic/slab_ewald.hpp"
-#include "mrfluid/magnetic/slab_ewald_table.hpp"
+#include "mrfluid/magnetic/slab_ewald_lattice.hpp"
+#include "mrfluid/magnetic/slab_ewald_pairs.hpp"
 #include "mrfluid/magnetic/tensor_gradient.hpp"
 #include "mrfluid/magnetic/volume_averaged_dipole.hpp"
 
 #include <Eigen/Core>
 
-#include <algorithm>
-#include <cmath>
-#include <functional>
-#include <memory>
-#include <optional>
+#include <array>
+#include <cstddef>
 #include <span>
-#include <string>
 #include <utility>
 #include <vector>
 
@@ -105,7 +101,7 @@ class SlabEwaldSum {
       return;
     }
     try {
-      ensure_lattice(domain);
+      lattice_.ensure(domain, parameters_.tolerance, parameters_.table_cells_per_period);
     } catch (const InvalidArgument&) {  // a period ratio the Ewald sum does not cover
       valid_ = false;
       ctx.flag("SlabEwaldSum: the cell's period ratio L_x / L_y is outside about 1/5 ... 5", -1, -1,
@@ -114,16 +110,9 @@ class SlabEwaldSum {
     }
     const Index n = particles.size();
     scratch_.resize(n);
-    period_x_ = domain.length().x();
-    period_y_ = domain.length().y();
-    inverse_period_x_ = 1.0 / period_x_;
-    inverse_period_y_ = 1.0 / period_y_;
-    order_.resize(n);
-    for (Index i = 0; i < n; ++i) order_[i] = i;
-    const auto z = particles.position();
-    std::sort(order_.begin(), order_.end(), [&](Index u, Index v) { return z[u].z() < z[v].z(); });
+    pairs_.sort_by_height(particles);
     if (n <= parameters_.dense_max_particles) {
-      build(particles, dense_.write(order_), &pair_gradient_, &generic_pair_);
+      pairs_.build_with_gradients(particles, lattice_, kernel_, dense_.write(pairs_.order()), threads_for(n));
       dense_valid_ = true;
     }
   }
@@ -131,7 +120,7 @@ class SlabEwaldSum {
   void apply(const Particles& particles, const Domain& /*domain*/,
              std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const noexcept {
     const Index n = particles.size();
-    if (!valid_ || !lattice_) {
+    if (!valid_ || !lattice_.ready()) {
       for (Index i = 0; i < n; ++i) field_A_m[i].setZero();
       return;
     }
@@ -141,7 +130,7 @@ class SlabEwaldSum {
     }
     const auto x = particles.position();
     const auto a = particles.radius();
-    for (Index i = 0; i < n; ++i) field_A_m[i] = lattice_->self * moment_A_m2[i];
+    for (Index i = 0; i < n; ++i) field_A_m[i] = lattice_.self() * moment_A_m2[i];
     for (Index i = 0; i < n; ++i) {
       Vec3 field_i = Vec3::Zero();
       for (Index j = i + 1; j < n; ++j) {
@@ -156,22 +145,23 @@ class SlabEwaldSum {
   void assemble(const Particles& particles, const Domain& /*domain*/, Eigen::MatrixXd& g) const {
     const Index n = particles.size();
     const auto size = static_cast<Eigen::Index>(3 * n);
-    if (!valid_ || !lattice_) {
+    if (!valid_ || !lattice_.ready()) {
       g.setZero(size, size);
       return;
     }
     const Eigen::MatrixXd* sorted = &dense_.stored();
     Eigen::MatrixXd built;
     if (!dense_valid_) {
-      build(particles, built);
+      pairs_.build(particles, lattice_, kernel_, built, threads_for(n));
       sorted = &built;
     }
     // Back from the order of height to the particles' order, both triangles.
     g.resize(size, size);
+    const auto order = pairs_.order();
     for (Index oj = 0; oj < n; ++oj) {
-      const auto cj = static_cast<Eigen::Index>(3 * order_[oj]);
+      const auto cj = static_cast<Eigen::Index>(3 * order[oj]);
       for (Index oi = oj; oi < n; ++oi) {
-        const auto ci = static_cast<Eigen::Index>(3 * order_[oi]);
+        const auto ci = static_cast<Eigen::Index>(3 * order[oi]);
         const Mat3 block = sorted->template block<3, 3>(static_cast<Eigen::Index>(3 * oi),
                                                         static_cast<Eigen::Index>(3 * oj));
         g.template block<3, 3>(ci, cj) = block;
@@ -200,45 +190,36 @@ class SlabEwaldSum {
   /// member, dipole_sum.hpp).
   void add_motion_field(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> displacement_m,
                         std::span<const Vec3> moment_A_m2, std::span<Vec3> field_A_m) const {
-    if (!valid_ || !lattice_) return;
+    if (!valid_ || !lattice_.ready()) return;
     const auto x = particles.position();
     const auto a = particles.radius();
     const Index n = particles.size();
-    const int threads = parallel::threads_for(n, parallel_min_particles);
+    const int threads = threads_for(n);
     force_buffers_.reset(threads, n, Vec3::Zero());
-    MRFLUID_OMP(parallel num_threads(threads))
-    {
-      const int thread = parallel::thread_id();
-      const int thread_total = parallel::thread_count();
-      Vec3* field = force_buffers_.of(thread);
-      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
-        const Index i = order_[oi];
-        Vec3 field_i = Vec3::Zero();
-        const Vec3& mi = moment_A_m2[i];
-        std::size_t pair = row_offset(oi, n);
-        for (Index oj = oi + 1; oj < n; ++oj) {
-          const Index j = order_[oj];
+    struct Row {
+      Vec3 field = Vec3::Zero();
+    };
+    pairs_.for_each_pair(
+        n, threads, Row{}, std::array{&force_buffers_},
+        [this, x, a, displacement_m, moment_A_m2, dense = dense_valid_, generic = pairs_.generic(),
+         gradient = pairs_.gradients()](int, const auto& out, Row& row, Index i, Index j, std::size_t pair) {
+          Vec3* field = out[0];
+          const Vec3& mi = moment_A_m2[i];
           const Vec3& mj = moment_A_m2[j];
           const Vec3 delta = displacement_m[j] - displacement_m[i];
-          const std::size_t this_pair = pair++;
-          if (dense_valid_ && !generic_pair_[this_pair]) {  // stored: -dG/dd
-            const TensorGradient& g = pair_gradient_[this_pair];
-            field_i -= g.contract(mj, delta);
+          if (dense && !generic[pair]) {  // stored: -dG/dd
+            const TensorGradient& g = gradient[pair];
+            row.field -= g.contract(mj, delta);
             field[j] -= g.contract(mi, delta);
-            continue;
+            return;
           }
           Vec3 to_i, to_j;
-          generic_motion(x[i], x[j], a[i], a[j], mi, mj, delta, dense_valid_ ? &pair_gradient_[this_pair] : nullptr, to_i,
-                         to_j);
-          field_i += to_i;
+          generic_motion(x[i], x[j], a[i], a[j], mi, mj, delta, dense ? &gradient[pair] : nullptr, to_i, to_j);
+          row.field += to_i;
           field[j] += to_j;
-        }
-        field[i] += field_i;
-      }
-      MRFLUID_OMP(barrier)
-      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
-      force_buffers_.reduce_into(field_A_m, rows.begin, rows.end);
-    }
+        },
+        [&](int, const auto& out, const Row& row, Index i) { out[0][i] += row.field; },
+        [&](const parallel::Range& rows) { force_buffers_.reduce_into(field_A_m, rows.begin, rows.end); });
   }
 
   /// add_forces_without_energy and add_motion_field for the same moments in one pass: the dense
@@ -247,7 +228,7 @@ class SlabEwaldSum {
   void add_forces_and_motion_field(const Particles& particles, const Domain& domain, std::span<const Vec3> moment_A_m2,
                                    std::span<const Vec3> displacement_m, std::span<Vec3> force_N,
                                    std::span<Vec3> field_A_m, const StepContext& ctx) const {
-    if (!valid_ || !lattice_) return;
+    if (!valid_ || !lattice_.ready()) return;
     if (!dense_valid_) {
       add_forces_without_energy(particles, domain, moment_A_m2, force_N, ctx);
       add_motion_field(particles, domain, displacement_m, moment_A_m2, field_A_m);
@@ -257,60 +238,48 @@ class SlabEwaldSum {
     const auto a = particles.radius();
     const auto id = particles.id();
     const Index n = particles.size();
-    const int threads = parallel::threads_for(n, parallel_min_particles);
+    const int threads = threads_for(n);
     force_buffers_.reset(threads, n, Vec3::Zero());
     field_buffers_.reset(threads, n, Vec3::Zero());
     thread_flags_.reset(threads);
-    MRFLUID_OMP(parallel num_threads(threads))
-    {
-      const int thread = parallel::thread_id();
-      const int thread_total = parallel::thread_count();
-      const StepContext local_ctx = thread_flags_.context(ctx, thread);
-      Vec3* force = force_buffers_.of(thread);
-      Vec3* field = field_buffers_.of(thread);
-      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
-        const Index i = order_[oi];
-        Vec3 force_i = Vec3::Zero(), field_i = Vec3::Zero();
-        const Vec3& mi = moment_A_m2[i];
-        std::size_t pair = row_offset(oi, n);
-        for (Index oj = oi + 1; oj < n; ++oj) {
-          const Index j = order_[oj];
+    struct Row {
+      Vec3 force = Vec3::Zero();
+      Vec3 field = Vec3::Zero();
+    };
+    pairs_.for_each_pair(
+        n, threads, Row{}, std::array{&force_buffers_, &field_buffers_},
+        [this, &ctx, x, a, id, displacement_m, moment_A_m2, generic = pairs_.generic(),
+         gradient = pairs_.gradients()](int thread, const auto& out, Row& row, Index i, Index j, std::size_t pair) {
+          Vec3* force = out[0];
+          Vec3* field = out[1];
+          const Vec3& mi = moment_A_m2[i];
           const Vec3& mj = moment_A_m2[j];
           const Vec3 delta = displacement_m[j] - displacement_m[i];
-          const std::size_t this_pair = pair++;
-          const TensorGradient& g = pair_gradient_[this_pair];
-          if (!generic_pair_[this_pair]) {  // the pair's whole gradient, -dG/dd
+          const TensorGradient& g = gradient[pair];
+          if (!generic[pair]) {  // the pair's whole gradient, -dG/dd
             const Vec3 f = g.force_on_i(mi, mj);
-            force_i += f;
+            row.force += f;
             force[j] -= f;
-            field_i -= g.contract(mj, delta);
+            row.field -= g.contract(mj, delta);
             field[j] -= g.contract(mi, delta);
-            continue;
+            return;
           }
           Vec3 to_i, to_j;
           generic_motion(x[i], x[j], a[i], a[j], mi, mj, delta, &g, to_i, to_j);
-          field_i += to_i;
+          row.field += to_i;
           field[j] += to_j;
-          const Vec3 d = separation(x[i], x[j]);
-          const double r = d.norm();
-          if (r == 0.0) {
-            if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
-              local_ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j], 0.0, Severity::error);
-            }
-            continue;
-          }
-          const Vec3 f = kernel_.coupling(r, a[i], a[j]).force_on_i(d / r, r, mi, mj) - g.force_on_i(mi, mj);
-          force_i += f;
+          const Vec3 f = generic_force(thread, ctx, x, a, id, i, j, mi, mj, g);
+          row.force += f;
           force[j] -= f;
-        }
-        force[i] += force_i;
-        field[i] += field_i;
-      }
-      MRFLUID_OMP(barrier)
-      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
-      force_buffers_.reduce_into(force_N, rows.begin, rows.end);
-      field_buffers_.reduce_into(field_A_m, rows.begin, rows.end);
-    }
+        },
+        [&](int, const auto& out, const Row& row, Index i) {
+          out[0][i] += row.force;
+          out[1][i] += row.field;
+        },
+        [&](const parallel::Range& rows) {
+          force_buffers_.reduce_into(force_N, rows.begin, rows.end);
+          field_buffers_.reduce_into(field_A_m, rows.begin, rows.end);
+        });
     thread_flags_.merge_into(ctx);
   }
 
@@ -318,97 +287,66 @@ class SlabEwaldSum {
   /// at a minimum-image separation d, as this sum evaluates it (table or direct). Valid after
   /// `prepare` on a slab domain.
   void smooth(const Vec3& d, Mat3& tensor, TensorGradient* gradient) const noexcept {
-    if (lattice_->table) {
-      if (gradient != nullptr) {
-        lattice_->table->tensor_and_gradient(d, tensor, *gradient);
-      } else {
-        tensor = lattice_->table->tensor(d);
-      }
-    } else {
-      lattice_->ewald.remainder(d, tensor, gradient);
-    }
+    lattice_.smooth(d, tensor, gradient);
   }
   /// grad R(d) [1/m^4] at a minimum-image separation d (valid after `prepare`).
-  [[nodiscard]] TensorGradient smooth_gradient(const Vec3& d) const noexcept {
-    if (lattice_->table) return lattice_->table->gradient(d);
-    Mat3 t;
-    TensorGradient g;
-    lattice_->ewald.remainder(d, t, &g);
-    return g;
-  }
+  [[nodiscard]] TensorGradient smooth_gradient(const Vec3& d) const noexcept { return lattice_.smooth_gradient(d); }
   /// G_ii = sum'_n T(n) [1/m^3] (valid after `prepare`).
-  [[nodiscard]] Mat3 self_tensor() const noexcept {
-    return lattice_ ? lattice_->self : Mat3::Zero();
-  }
+  [[nodiscard]] Mat3 self_tensor() const noexcept { return lattice_.self(); }
 
  private:
   /// The force pass (add_forces), with the dense mode's energy product only when `with_energy`.
   double force_pass(const Particles& particles, const Domain& /*domain*/, std::span<const Vec3> moment_A_m2,
                     std::span<Vec3> force_N, const StepContext& ctx, bool with_energy) const noexcept {
-    if (!valid_ || !lattice_) return 0.0;
+    if (!valid_ || !lattice_.ready()) return 0.0;
     const auto x = particles.position();
     const auto a = particles.radius();
     const auto id = particles.id();
     const Index n = particles.size();
     // Rows (in order of height, as `build` stored the gradients) split over the threads; each
     // thread sums its forces into its own buffer, reduced in thread order.
-    const int threads = parallel::threads_for(n, parallel_min_particles);
+    const int threads = threads_for(n);
     force_buffers_.reset(threads, n, Vec3::Zero());
     thread_flags_.reset(threads);
     partial_energy_.assign(static_cast<std::size_t>(threads), 0.0);
-    MRFLUID_OMP(parallel num_threads(threads))
-    {
-      const int thread = parallel::thread_id();
-      const int thread_total = parallel::thread_count();
-      const StepContext local_ctx = thread_flags_.context(ctx, thread);
-      Vec3* force = force_buffers_.of(thread);
-      double energy_J = 0.0;
-      for (Index oi = static_cast<Index>(thread); oi < n; oi += static_cast<Index>(thread_total)) {
-        const Index i = order_[oi];
-        Vec3 force_i = Vec3::Zero();
-        const Vec3& mi = moment_A_m2[i];
-        if (!dense_valid_) energy_J -= 0.5 * constants::mu0 * mi.dot(lattice_->self * mi);
-        std::size_t pair = row_offset(oi, n);
-        for (Index oj = oi + 1; oj < n; ++oj) {
-          const Index j = order_[oj];
+    struct Row {
+      Vec3 force = Vec3::Zero();
+      double energy_J = 0.0;  ///< the pairs' energy in the direct mode [J]
+    };
+    pairs_.for_each_pair(
+        n, threads, Row{}, std::array{&force_buffers_},
+        [this, &ctx, x, a, id, moment_A_m2, dense = dense_valid_, generic = pairs_.generic(),
+         gradient = pairs_.gradients()](int thread, const auto& out, Row& row, Index i, Index j, std::size_t pair) {
+          Vec3* force = out[0];
+          const Vec3& mi = moment_A_m2[i];
           const Vec3& mj = moment_A_m2[j];
-          const std::size_t this_pair = pair++;
-          if (dense_valid_ && !generic_pair_[this_pair]) {  // the pair's whole gradient, stored
-            const Vec3 f = pair_gradient_[this_pair].force_on_i(mi, mj);
-            force_i += f;
+          if (dense && !generic[pair]) {  // the pair's whole gradient, stored
+            const Vec3 f = gradient[pair].force_on_i(mi, mj);
+            row.force += f;
             force[j] -= f;
-            continue;
+            return;
           }
-          const Vec3 d = separation(x[i], x[j]);
-          const double r = d.norm();
-          if (r == 0.0) {
-            if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
-              local_ctx.flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j],
-                             0.0, Severity::error);
-            }
-            continue;
-          }
-          const Vec3 unit = d / r;
-          const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
           // D is odd: the gradient at x_i - x_j = -d is -D(d).
-          const TensorGradient smooth_g =
-              dense_valid_ ? pair_gradient_[this_pair] : smooth_gradient(d);
-          const Vec3 f = c.force_on_i(unit, r, mi, mj) - smooth_g.force_on_i(mi, mj);
-          force_i += f;
+          const Vec3 d = separation(x[i], x[j]);
+          const TensorGradient smooth_g = dense ? gradient[pair] : smooth_gradient(d);
+          const Vec3 f = generic_force(thread, ctx, x, a, id, i, j, mi, mj, smooth_g);
+          row.force += f;
           force[j] -= f;
-          if (!dense_valid_) {
+          const double r = d.norm();
+          if (!dense && r > 0.0) {
             Mat3 smooth_t;
             smooth(d, smooth_t, nullptr);
-            energy_J += c.energy(unit, mi, mj) - constants::mu0 * mi.dot(smooth_t * mj);
+            row.energy_J += kernel_.coupling(r, a[i], a[j]).energy(d / r, mi, mj) - constants::mu0 * mi.dot(smooth_t * mj);
           }
-        }
-        force[i] += force_i;
-      }
-      partial_energy_[static_cast<std::size_t>(thread)] = energy_J;
-      MRFLUID_OMP(barrier)
-      const parallel::Range rows = parallel::block_of(n, thread, thread_total);
-      force_buffers_.reduce_into(force_N, rows.begin, rows.end);
-    }
+        },
+        [&](int thread, const auto& out, const Row& row, Index i) {
+          out[0][i] += row.force;
+          double& energy_J = partial_energy_[static_cast<std::size_t>(thread)];
+          energy_J += row.energy_J;
+          const Vec3& mi = moment_A_m2[i];
+          if (!dense_valid_) energy_J -= 0.5 * constants::mu0 * mi.dot(lattice_.self() * mi);
+        },
+        [&](const parallel::Range& rows) { force_buffers_.reduce_into(force_N, rows.begin, rows.end); });
     thread_flags_.merge_into(ctx);
     double energy_J = 0.0;
     for (const double e : partial_energy_) energy_J += e;
@@ -440,36 +378,27 @@ class SlabEwaldSum {
     }
   }
 
-  struct Lattice {
-    SlabEwald ewald;
-    std::optional<SlabEwaldTable> table;
-    double height_m = 0.0;
-    Mat3 self = Mat3::Zero();
-  };
-
-  void ensure_lattice(const Domain& domain) {
-    const Vec3 l = domain.length();
-    // The same periods exactly (a lattice is reused only for the cell it was built for).
-    if (lattice_ && std::equal_to<>{}(lattice_->ewald.period_x_m(), l.x()) &&
-        std::equal_to<>{}(lattice_->ewald.period_y_m(), l.y()) && lattice_->height_m >= l.z()) {
-      return;
+  /// A pair's force on i without a whole stored gradient: the kernel's pair force less the smooth
+  /// part's, mu0 D(d) : m_i m_j with D = `smooth_gradient` = grad R(d); coincident centres with a
+  /// moment are an error flag (and no force).
+  template <class Positions, class Radii, class Ids>
+  [[nodiscard]] Vec3 generic_force(int thread, const StepContext& ctx, const Positions& x, const Radii& a,
+                                   const Ids& id, Index i, Index j, const Vec3& mi, const Vec3& mj,
+                                   const TensorGradient& smooth_gradient) const {
+    const Vec3 d = separation(x[i], x[j]);
+    const double r = d.norm();
+    if (r == 0.0) {
+      if (mi.squaredNorm() > 0.0 || mj.squaredNorm() > 0.0) {
+        thread_flags_.context(ctx, thread)
+            .flag("magnetic dipoles at coincident centres, distance [m]", id[i], id[j], 0.0, Severity::error);
+      }
+      return Vec3::Zero();
     }
-    auto lattice = std::make_shared<Lattice>(
-        Lattice{SlabEwald(l.x(), l.y(), parameters_.tolerance), std::nullopt, l.z(), Mat3::Zero()});
-    if (parameters_.table_cells_per_period > 0) {
-      lattice->table.emplace(lattice->ewald, l.z(), parameters_.table_cells_per_period);
-    }
-    lattice->ewald.remainder(Vec3::Zero(), lattice->self, nullptr);
-    lattice_ = std::move(lattice);
+    return kernel_.coupling(r, a[i], a[j]).force_on_i(d / r, r, mi, mj) - smooth_gradient.force_on_i(mi, mj);
   }
 
   /// The minimum image of x_j - x_i on the two periodic axes.
-  [[nodiscard]] Vec3 separation(const Vec3& xi, const Vec3& xj) const noexcept {
-    Vec3 d = xj - xi;
-    d.x() -= period_x_ * std::nearbyint(d.x() * inverse_period_x_);
-    d.y() -= period_y_ * std::nearbyint(d.y() * inverse_period_y_);
-    return d;
-  }
+  [[nodiscard]] Vec3 separation(const Vec3& xi, const Vec3& xj) const noexcept { return lattice_.separation(xi, xj); }
 
   [[nodiscard]] Mat3 pair_tensor(const Vec3& d, double radius_i, double radius_j) const noexcept {
     Mat3 t;
@@ -479,83 +408,20 @@ class SlabEwaldSum {
     return t;
   }
 
-  /// Pairs (oi, oj > oi) in order of height before row oi: sum_{k < oi} (n - 1 - k).
-  [[nodiscard]] static std::size_t row_offset(Index oi, Index n) noexcept {
-    return oi * (n - 1) - oi * (oi - 1) / 2;
-  }
-
-  /// G in the order of height (block (oi, oj) couples particles order_[oi] and order_[oj]): its
-  /// lower triangle and diagonal blocks, column after column; with `gradients` (and `generic`),
-  /// also every pair's force gradient in the order the force pass visits them (the pair
-  /// flagged in `generic` where it is grad R alone). Columns split over the threads; every
-  /// entry is written by one iteration, so the result does not depend on the thread count.
-  void build(const Particles& particles, Eigen::MatrixXd& g,
-             std::vector<TensorGradient>* gradients = nullptr,
-             std::vector<unsigned char>* generic = nullptr) const {
-    const auto x = particles.position();
-    const auto a = particles.radius();
-    const Index n = particles.size();
-    const auto size = static_cast<Eigen::Index>(3 * n);
-    g.resize(size, size);
-    if (gradients != nullptr) {
-      gradients->resize(n * (n - 1) / 2 + 1);
-      generic->assign(n * (n - 1) / 2 + 1, 0);
-    }
-    const int threads = parallel::threads_for(n, parallel_min_particles);
-    static_cast<void>(threads);  // used only by the pragma
-    MRFLUID_OMP(parallel for num_threads(threads) schedule(static, 1))
-    for (Index oi = 0; oi < n; ++oi) {
-      const Index i = order_[oi];
-      const auto column = static_cast<Eigen::Index>(3 * oi);
-      g.template block<3, 3>(column, column) = lattice_->self;
-      std::size_t pair = row_offset(oi, n);
-      for (Index oj = oi + 1; oj < n; ++oj) {
-        const Index j = order_[oj];
-        const Vec3 d = separation(x[i], x[j]);
-        Mat3 t;
-        const std::size_t this_pair = pair++;
-        TensorGradient* gradient = gradients != nullptr ? &(*gradients)[this_pair] : nullptr;
-        smooth(d, t, gradient);
-        const double r = d.norm();
-        if (r > 0.0) {
-          const DipoleCoupling c = kernel_.coupling(r, a[i], a[j]);
-          t += c.tensor(d / r);
-          // The force pass then contracts the kernel's gradient less grad R in one; a pair whose
-          // kernel gradient is not of that form keeps grad R and its kernel is evaluated there.
-          TensorGradient kernel_gradient;
-          if (gradient != nullptr && kernel_force_gradient(c, d / r, r, kernel_gradient)) {
-            for (std::size_t k = 0; k < 10; ++k) {
-              gradient->component[k] = kernel_gradient.component[k] - gradient->component[k];
-            }
-          } else if (gradient != nullptr) {
-            (*generic)[this_pair] = 1;
-          }
-        } else if (gradient != nullptr) {
-          (*generic)[this_pair] = 1;
-        }
-        g.template block<3, 3>(static_cast<Eigen::Index>(3 * oj), column) = t;
-      }
-    }
-  }
-
   /// Below this many particles the loops run on one thread.
   static constexpr std::size_t parallel_min_particles = 64;
+  [[nodiscard]] static int threads_for(Index n) noexcept { return parallel::threads_for(n, parallel_min_particles); }
 
   Parameters parameters_;
   [[no_unique_address]] Kernel kernel_{};
-  std::shared_ptr<const Lattice> lattice_;
+  SlabEwaldLattice lattice_;  ///< R, grad R and R(0) of the cell (shared by copies)
   DenseInteractionMatrix dense_;  ///< G in the order of height (dense mode)
   mutable std::vector<Vec3> scratch_;
   mutable parallel::ThreadBuffers<Vec3> force_buffers_;
   mutable parallel::ThreadBuffers<Vec3> field_buffers_;  ///< the fused pass's second buffers
   mutable parallel::ThreadFlags thread_flags_;
   mutable std::vector<double> partial_energy_;
-  std::vector<Index> order_;                   ///< particles by height (set in `prepare`)
-  /// Per pair (dense mode): the kernel's force gradient less grad R, or grad R alone where
-  /// generic_pair_ is set (coincident centres, a kernel gradient not symmetric in all indices).
-  std::vector<TensorGradient> pair_gradient_;
-  std::vector<unsigned char> generic_pair_;  ///< [0/1] per pair (dense mode)
-  double period_x_ = 1.0, period_y_ = 1.0, inverse_period_x_ = 1.0, inverse_period_y_ = 1.0;
+  SlabEwaldPairs pairs_;  ///< the particles by height, the pairs' gradients (dense mode)
   bool valid_ = false;
   bool dense_valid_ = false;
 };
