@@ -57,39 +57,11 @@
 /// the periodic images move on the line through the last two solves (their lag becomes O((K
 /// dt)^2)), and the near block is updated as before.
 ///
-/// With `far_field_interval_steps` L > 0, every L-th step after a solve the field of the moments'
-/// change since the solve, m - m^0, at the far pairs and every periodic image (the slow
-/// MutualDipoles' G at the solve's positions times the change, less the sweep pairs' share;
-/// far_field_product.hpp) is computed from the last step's moments and added to H_rest until
-/// the next one. It is what the slab's demagnetization and the rest of the cell answer to a
-/// contact that snaps shut: in the paper scene at K = 80 it halves the moments' error
-/// (docs/performance.md). With the slow forces extrapolated, H_rest's extrapolation then keeps
-/// only the part due to the motion: at each solve the moments' part of its change since the solve
-/// before, the far field of m^0 - m^(-1) with the new G, is taken out. So L must be below K: an
-/// interval without a product is worse than L = 0, and the first solve after one warns (once).
-/// With `far_forces` (the default when L > 0) the far pairs' and images' forces follow the same
-/// change at each product: the Sum's force pass at the solve's positions for the last step's
-/// moments, less its pass for m^0 (at the solve) and less every near pair's change at r^0
-/// (far_field_product.hpp); the difference is held until the next product, and with the forces
-/// extrapolated its moments' part at each solve (for m^0 - m^(-1)) joins the share of the
-/// extrapolation this policy follows. In the paper scene it takes the K = 80 error from 4.6e-3
-/// to 3.6e-3 (docs/performance.md).
-/// With `far_motion` (off by default; L > 0) the far pairs' and images' field on the moments
-/// also follows the particles' motion since the solve at each product: the Sum's first-order
-/// field of the displacements, `add_motion_field` (dipole_sum.hpp; per pair (dG_ij / dd) .
-/// (dx_j - dx_i) m_j for the last step's moments), less the sweep pairs' share ((dT / dd)(r^0),
-/// DipoleCoupling::field_change), held until the next product; the rest field is then not
-/// extrapolated (the forces still are). The far motion is not on a line through the solves
-/// where contacts form within an interval (docs/magnetics.md).
-/// G comes from the slow MutualDipoles through `follow_slow`, which a Simulation calls before
-/// each evaluation when the MutualDipoles comes earlier in its force set (a caller that drives
-/// the policy by hand calls it before each compute_field); L > 0 without it is refused. The
-/// cost, every L steps and once more at each solve: one product with G (dense; at 362 particles
-/// ~0.4 ms on one thread of the machine of 2026-12-20) and a loop over the sweep pairs (~0.17 ms
-/// for the paper scene's ~6.5 k at a 20 um reach); with far_forces, one force pass of the Sum
-/// more (~1.1 ms with SlabEwaldSum's stored pair gradients) and a kernel evaluation per near
-/// pair, and two more passes at each solve.
-///
+/// With `far_field_interval_steps` L > 0, every L-th step after a solve the far pairs' and the
+/// periodic images' field of the moments' change since the solve is added to H_rest until the
+/// next product, with `far_forces` (the default) their forces' change too, and with `far_motion`
+/// their field's first-order change with the particles' motion: far_field_follower.hpp says how,
+/// what each gains in the paper scene, and what it costs.
 /// What stays lagged: the far pairs' response to the near block's change of moments (a contact
 /// that snaps shut changes its moments by percents within a few steps, and that is not on a line
 /// through the solves) unless L > 0, and between products then; without
@@ -126,7 +98,7 @@
 #include "mrfluid/core/types.hpp"
 #include "mrfluid/magnetic/dipole.hpp"
 #include "mrfluid/magnetic/dipole_sum.hpp"
-#include "mrfluid/magnetic/far_field_product.hpp"
+#include "mrfluid/magnetic/far_field_follower.hpp"
 #include "mrfluid/magnetic/field_source.hpp"
 #include "mrfluid/magnetic/linear_magnetization.hpp"
 #include "mrfluid/magnetic/near_block.hpp"
@@ -169,7 +141,7 @@ class NearFieldUpdate {
     requires DipoleSum<std::remove_cvref_t<decltype(std::declval<Slow&>().sum())>> &&
              (!std::is_const_v<std::remove_reference_t<decltype(std::declval<Slow&>().sum())>>)
   void follow_slow(Slow& slow) noexcept {
-    far_product_.bind(slow.sum());
+    far_.product().bind(slow.sum());
   }
 
   void compute_field(const Particles& particles, const Domain& domain, const StepContext& ctx,
@@ -178,15 +150,15 @@ class NearFieldUpdate {
     struct Unbind {
       detail::FieldProduct& product;
       ~Unbind() { product.reset(); }
-    } unbind{far_product_};
+    } unbind{far_.product()};
     const bool far = parameters_.far_field_interval_steps > 0;
-    if (far && !far_product_.bound()) {
+    if (far && !far_.product().bound()) {
       throw InvalidArgument("NearFieldUpdateParameters::far_field_interval_steps",
                             std::to_string(parameters_.far_field_interval_steps),
                             "0 unless the slow MutualDipoles is followed (follow_slow; a Simulation does it when "
                             "the MutualDipoles comes earlier in the force set)");
     }
-    if (parameters_.far_motion && !far_product_.has_motion_field()) {
+    if (parameters_.far_motion && !far_.product().has_motion_field()) {
       throw InvalidArgument("NearFieldUpdateParameters::far_motion", "true",
                             "false unless the slow MutualDipoles' Sum has add_motion_field (SlabEwaldSum)");
     }
@@ -206,9 +178,7 @@ class NearFieldUpdate {
       steps_since_solve_ = 0;
       record(particles, domain, ctx);
       updated_ = held_;
-      far_field_.assign(n, Vec3::Zero());
-      far_force_.clear();
-      motion_field_.clear();
+      far_.clear_held(n);
       return;
     }
     ++steps_since_solve_;
@@ -245,49 +215,11 @@ class NearFieldUpdate {
     // step's moments, held in between.
     if (far && updated_.size() == n) {
       if (steps_since_solve_ % static_cast<std::uint64_t>(parameters_.far_field_interval_steps) == 0) {
-        change_.resize(n);
-        for (Index i = 0; i < n; ++i) change_[i] = updated_[i] - held_[i];
-        if (!solve_particles_valid_) {  // after a checkpoint's load: G as the last solve had it
-          solve_particles_ = particles;
-          std::copy(solve_position_.begin(), solve_position_.end(), solve_particles_.position().begin());
-          solve_particles_valid_ = true;
-          far_product_.prepare(solve_particles_, domain, ctx);
-          solve_sum_force_.clear();  // F_sum(m^0) again below
-        }
-        detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
-                                    kernel_, change_, far_field_);
-        if (parameters_.far_forces && solve_sum_force_.size() != n) {  // after a checkpoint's load
-          solve_sum_force_.resize(n);
-          far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
-        }
-        if (parameters_.far_motion) {  // the displacements since the solve, at this step
-          displacement_.resize(n);
-          for (Index i = 0; i < n; ++i) displacement_[i] = domain.minimum_image(x[i] - solve_position_[i]);
-        }
-        const std::span<const NearFieldPair> pairs(pairs_);
-        if (parameters_.far_forces && parameters_.far_motion) {  // one pass over the Sum's pairs for both
-          sum_force_.resize(n);
-          motion_field_.resize(n);
-          far_product_.forces_and_motion_field(solve_particles_, domain, updated_, displacement_, sum_force_, motion_field_,
-                                               ctx);
-          detail::far_force_change_from(solve_particles_, pairs, kernel_, updated_, held_, sum_force_, solve_sum_force_,
-                                        far_force_);
-          detail::take_out_sweep_pairs_motion(solve_particles_, pairs, sweep_pairs_, kernel_, displacement_, updated_,
-                                              std::span<Vec3>(motion_field_));
-        } else if (parameters_.far_forces) {
-          detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, pairs, kernel_, updated_, held_,
-                                      solve_sum_force_, sum_force_, far_force_);
-        } else if (parameters_.far_motion) {
-          detail::far_motion_field(far_product_, solve_particles_, domain, pairs, sweep_pairs_, kernel_, displacement_,
-                                   updated_, motion_field_);
-        }
+        far_.product_step(particles, domain, ctx, std::span<const Vec3>(solve_position_),
+                          std::span<const NearFieldPair>(pairs_), sweep_pairs_, kernel_, std::span<const Vec3>(updated_),
+                          std::span<const Vec3>(held_), parameters_.far_forces, parameters_.far_motion);
       }
-      if (far_field_.size() == n) {
-        for (Index i = 0; i < n; ++i) moved_field_[i] += far_field_[i];
-      }
-      if (motion_field_.size() == n) {
-        for (Index i = 0; i < n; ++i) moved_field_[i] += motion_field_[i];
-      }
+      far_.add_held_field(moved_field_);
     }
     // Continued from the last step's moments unless a sweep was refused since the solve (a
     // diverging block would otherwise grow step after step; one sweep per step cannot tell).
@@ -327,9 +259,7 @@ class NearFieldUpdate {
     }
     // Each pair's force change into correction_, then the applied field's on each moment.
     out.stored_energy_J = block_.add_force_changes(updated_, held_, correction_, threads);
-    if (far_force_.size() == n) {
-      for (Index i = 0; i < n; ++i) correction_[i] += far_force_[i];
-    }
+    far_.add_held_forces(correction_);
     for (Index i = 0; i < n; ++i) {
       correction_[i] += constants::mu0 * (applied_gradient_[i] * updated_[i] - solve_gradient_[i] * held_[i]);
       out.force_N[i] += correction_[i];
@@ -361,9 +291,7 @@ class NearFieldUpdate {
     out.write(solve_gradient_);
     out.write(ids_);
     out.write(steps_since_solve_);
-    out.write(far_field_);
-    out.write(far_force_);
-    out.write(motion_field_);
+    far_.save(out);
   }
   void load(InArchive& in) {
     in.read(pairs_);
@@ -382,10 +310,7 @@ class NearFieldUpdate {
     in.read(solve_gradient_);
     in.read(ids_);
     in.read(steps_since_solve_);
-    in.read(far_field_);
-    in.read(far_force_);
-    in.read(motion_field_);
-    solve_particles_valid_ = false;
+    far_.load(in);
     idle_ = nothing_to_update();
     set_block();
   }
@@ -421,15 +346,7 @@ class NearFieldUpdate {
       solve_gradient_[i] = applied_gradient_[i];
       rest_field_[i] = polarizability_[i] > 0.0 ? Vec3(held_[i] / polarizability_[i]) : Vec3::Zero();
     }
-    if (parameters_.far_field_interval_steps > 0) {
-      solve_particles_ = particles;
-      solve_particles_valid_ = true;
-      solve_sum_force_.clear();
-      if (parameters_.far_forces) {  // F_sum(m^0) at the solve, the far forces' reference
-        solve_sum_force_.resize(n);
-        far_product_.forces(solve_particles_, domain, held_, solve_sum_force_, ctx);
-      }
-    }
+    if (parameters_.far_field_interval_steps > 0) far_.record_solve(particles, domain, ctx, held_, parameters_.far_forces);
     pairs_.clear();
     idle_ = nothing_to_update();
     const bool search = n >= 2 && parameters_.reach_gap_m > 0.0 && !idle_;
@@ -501,18 +418,9 @@ class NearFieldUpdate {
     // field's extrapolation keeps only the motion's part of its change: the far field of
     // m^0 - m^(-1) with this solve's G is taken out.
     if (parameters_.far_field_interval_steps > 0) {
-      change_.resize(n);
-      for (Index i = 0; i < n; ++i) change_[i] = held_[i] - previous_moment_[i];
-      detail::far_field_of_change(far_product_, solve_particles_, domain, std::span<const NearFieldPair>(pairs_), sweep_pairs_,
-                                  kernel_, change_, far_field_);
-      for (Index i = 0; i < n; ++i) rest_field_change_[i] -= far_field_[i];
-      // ... and with far_forces, the far forces' moments' part, F_far(m^0) - F_far(m^(-1)),
-      // joins the share of the extrapolation that this policy follows.
-      if (parameters_.far_forces) {
-        detail::far_force_of_change(far_product_, solve_particles_, domain, ctx, std::span<const NearFieldPair>(pairs_), kernel_,
-                                    previous_moment_, held_, solve_sum_force_, sum_force_, far_force_);
-        for (Index i = 0; i < n; ++i) followed_force_change_[i] -= far_force_[i];
-      }
+      far_.take_out_moments_part(domain, ctx, std::span<const NearFieldPair>(pairs_), sweep_pairs_, kernel_,
+                                 std::span<const Vec3>(previous_moment_), std::span<const Vec3>(held_),
+                                 parameters_.far_forces, rest_field_change_, followed_force_change_);
     }
   }
 
@@ -569,20 +477,9 @@ class NearFieldUpdate {
   std::vector<ParticleId> ids_;
   bool warned_since_solve_ = false;  ///< a non-contracting sweep was reported since the solve
   // The far field of the moments' change (far_field_interval_steps):
-  detail::FieldProduct far_product_;   ///< G of the slow MutualDipoles, for one evaluation
+  detail::FarFieldFollower far_;  ///< the slow Sum's handle, the held far fields and forces
   std::uint64_t steps_since_solve_ = 0;
-  bool warned_interval_ = false;       ///< L >= K was reported
-  std::vector<Vec3> far_field_;        ///< H_far of m - m^0 at the last product [A/m]
-  std::vector<Vec3> change_;           ///< scratch: a change of moments [A m^2]
-  std::vector<Vec3> far_force_;        ///< dF_far of m - m^0 at the last product [N] (far_forces)
-  std::vector<Vec3> motion_field_;     ///< H_far of the motion since the solve at the last product [A/m] (far_motion)
-  std::vector<Vec3> displacement_;     ///< scratch: x - x^0 (minimum image) [m] (far_motion)
-  std::vector<Vec3> solve_sum_force_;  ///< F_sum(m^0) at the solve [N] (far_forces)
-  std::vector<Vec3> sum_force_;        ///< scratch: F_sum of the product's moments [N]
-  /// The particles at the solve's positions, for G at those positions with any Sum (one that
-  /// keeps a dense matrix ignores them); rebuilt from solve_position_ after a load.
-  Particles solve_particles_;
-  bool solve_particles_valid_ = false;
+  bool warned_interval_ = false;  ///< L >= K was reported
 };
 
 }  // namespace mrfluid::magnetic
