@@ -4,14 +4,23 @@
 #include "io_test_support.hpp"
 
 #include <doctest/doctest.h>
+#include <mrfluid/contact/plane_walls.hpp>
+#include <mrfluid/contact/spring_dashpot_law.hpp>
+#include <mrfluid/core/interaction.hpp>
 #include <mrfluid/core/serialization.hpp>
+#include <mrfluid/fluid/history_force.hpp>
+#include <mrfluid/integrate/pair_store.hpp>
+#include <mrfluid/magnetic/near_field_update_parameters.hpp>
 #include <mrfluid/io/checkpoint.hpp>
 #include <mrfluid/io/manifest.hpp>
 #include <mrfluid/io/version.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <regex>
 #include <string>
 #include <vector>
@@ -130,6 +139,40 @@ TEST_CASE("checkpoint: an archive of particles written and read back bit for bit
   CHECK(raw.substr(0, 8) == "MRFLCKPT");
   CHECK(raw[8] == 1);
   CHECK(raw.size() == 8 + 4 + 4 + std::string(MRFLUID_VERSION).size() + 8 + 8 + out.bytes().size());
+}
+
+namespace {
+/// The bytes a bitwise-serialized state writes when it is default-initialized in storage full
+/// of `fill`: the members set by their initializers, the padding (if any) left as it was.
+template <class T>
+std::vector<std::byte> bytes_of_default_in(unsigned char fill) {
+  alignas(T) unsigned char storage[sizeof(T)];
+  std::fill(std::begin(storage), std::end(storage), fill);
+  T* state = new (storage) T;  // default-initialization: padding bytes keep `fill`
+  mrfluid::OutArchive out;
+  out.write(*state);
+  state->~T();
+  return out.bytes();
+}
+template <class T>
+void check_no_indeterminate_bytes(const char* name) {
+  // The default states hold zeros (and a 1), never 0xAB or 0x5C: a byte that follows the storage's
+  // old content is padding, which a checkpoint would write as it happened to be.
+  const auto a = bytes_of_default_in<T>(0xAB);
+  const auto b = bytes_of_default_in<T>(0x5C);
+  INFO(name);
+  CHECK(a.size() == sizeof(T));
+  CHECK(a == b);
+}
+}  // namespace
+
+TEST_CASE("checkpoint: the states written bitwise have no padding, so equal states give equal files") {
+  check_no_indeterminate_bytes<mrfluid::contact::ContactHistory>("ContactHistory");
+  check_no_indeterminate_bytes<mrfluid::contact::WallContacts>("WallContacts");
+  check_no_indeterminate_bytes<mrfluid::PairRecord>("PairRecord");
+  check_no_indeterminate_bytes<mrfluid::LinearDrag>("LinearDrag");
+  check_no_indeterminate_bytes<mrfluid::magnetic::NearFieldPair>("NearFieldPair");
+  check_no_indeterminate_bytes<mrfluid::fluid::BassetHistoryState<16, 24>>("BassetHistoryState");
 }
 
 TEST_CASE("checkpoint: the previous file survives a write that fails or is abandoned") {

@@ -37,8 +37,12 @@ struct WallContacts {
   /// force_N say, beside force_N, so that the test for a particle away from both walls reads
   /// one cache line and writes none.
   std::array<bool, 2> engaged{false, false};
+  /// The padding before `history`, explicit and zero (the state is written bitwise to checkpoints).
+  std::array<unsigned char, 6> unused{};
   std::array<ContactHistory, 2> history{};
 };
+static_assert(sizeof(WallContacts) == 2 * sizeof(Vec3) + 2 * sizeof(bool) + 6 + 2 * sizeof(ContactHistory),
+              "WallContacts must have no implicit padding (it is written bitwise)");
 
 class PlaneWalls {
  public:

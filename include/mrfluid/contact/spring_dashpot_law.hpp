@@ -50,6 +50,7 @@
 #include "mrfluid/core/serialization.hpp"
 #include "mrfluid/core/types.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -127,7 +128,12 @@ struct ContactHistory {
   bool touching = false;            ///< delta > 0 at the last evaluation
   bool pressed = false;             ///< the normal spring acted (touching and, no tension, F_n > 0)
   bool onset = false;               ///< the last evaluation weighted its forces for an onset
+  /// The bytes the compiler would pad with, explicit and zero: checkpoints write the history
+  /// bitwise, so that equal states give equal files (no indeterminate bytes).
+  std::array<unsigned char, 5> unused{};
 };
+static_assert(sizeof(ContactHistory) == 6 * sizeof(Vec3) + 2 * sizeof(double) + 3 * sizeof(bool) + 5,
+              "ContactHistory must have no implicit padding (it is written bitwise)");
 
 /// One contact as the law sees it. j is a sphere, or a wall (angular_velocity_j = 0).
 struct ContactInput {
