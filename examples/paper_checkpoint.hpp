@@ -42,6 +42,7 @@ inline std::vector<std::pair<std::string, double>> physics_key(Scene scene, cons
           {"--near-field-reach", c.near_field_reach_m},
           {"--near-field-sweeps", static_cast<double>(c.near_field_sweeps)},
           {"--near-field-far-interval", static_cast<double>(far_field_interval(c))},
+          {"--near-field-far-forces", far_forces(c) ? 1.0 : 0.0},
           {"--near-field-far-motion", far_motion(c) ? 1.0 : 0.0},
           {"--magnetic-extrapolation", c.magnetic_extrapolation ? 1.0 : 0.0},
           {"--overlap-warning", c.max_overlap_warning},

@@ -91,6 +91,10 @@ struct Config {
   /// pairs' field on the moments also follows the particles' motion since the solve, to first
   /// order (NearFieldUpdateParameters::far_motion), instead of being extrapolated; far_motion(c).
   bool near_field_far_motion = true;
+  /// With the far field on: at each of its steps the far pairs' and images' forces follow the
+  /// moments' change too (NearFieldUpdateParameters::far_forces), instead of the line through
+  /// the solves alone; far_forces(c). Without them K = 80 has 0.46% (docs/performance.md).
+  bool near_field_far_forces = true;
   /// Between solves the slow forces and the rest of the field are extrapolated along the line
   /// through the last two solves (integrate/slow_field_hold.hpp), instead of held.
   bool magnetic_extrapolation = true;
@@ -119,6 +123,10 @@ inline int far_field_interval(const Config& c) {
   if (c.near_field_far_interval >= 0) return c.near_field_far_interval;
   return c.magnetic_interval >= 10 ? static_cast<int>(std::min<std::uint64_t>(c.magnetic_interval / 5, 1000000)) : 0;
 }
+
+/// Whether the update follows the far forces of the moments' change: near_field_far_forces
+/// where the far field is on.
+inline bool far_forces(const Config& c) { return c.near_field_far_forces && far_field_interval(c) > 0; }
 
 /// Whether the update follows the far pairs' motion: near_field_far_motion where the far field
 /// is on and K >= 40. Below, an interval (under 4 us) is shorter than the particles' relaxation
@@ -182,6 +190,7 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                         NearField{{.reach_gap_m = c.near_field_reach_m,
                                    .moment_sweeps = c.near_field_sweeps,
                                    .far_field_interval_steps = far_field_interval(c),
+                                   .far_forces = far_forces(c),
                                    .far_motion = far_motion(c)},
                                   magnetic::paper_magnets(c.polarization_T)}};
 

@@ -167,6 +167,9 @@ inline ParseOutcome parse_arguments(int argc, const char* const* argv, Scene sce
           },
           "INTEGER"))
       ->capture_default_str();
+  app.add_flag("--near-field-far-forces,!--no-near-field-far-forces", c.near_field_far_forces,
+               "with the far field on, the far pairs' and images' forces also follow the moments' change at its "
+               "steps (default), or only the extrapolation from the last two solves (--no-near-field-far-forces)");
   app.add_flag("--near-field-far-motion,!--no-near-field-far-motion", c.near_field_far_motion,
                "with the far field on and K >= 40, it also follows the far pairs' motion since the solve to first "
                "order (default), or extrapolates it from the last two solves (--no-near-field-far-motion)");
@@ -319,7 +322,7 @@ int run(Scene scene, const RunConfig& c, Flow flow) {
       .set("scene", name(scene)).set("polarization_T", c.polarization_T).set("duration_s", c.duration_s)
       .set("time_step_s", c.time_step_s).set("steps", steps).set("snapshot_interval_s", c.snapshot_interval_s)
       .set("threads", c.threads).set("magnetic_interval_steps", c.magnetic_interval)
-      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("near_field_far_interval", paper::far_field_interval(c)).set("near_field_far_motion", paper::far_motion(c)).set("magnetic_extrapolation", c.magnetic_extrapolation).set("particles", Config::particles).set("radius_m", Config::radius_m)
+      .set("near_field_reach_m", c.near_field_reach_m).set("near_field_sweeps", c.near_field_sweeps).set("near_field_far_interval", paper::far_field_interval(c)).set("near_field_far_forces", paper::far_forces(c)).set("near_field_far_motion", paper::far_motion(c)).set("magnetic_extrapolation", c.magnetic_extrapolation).set("particles", Config::particles).set("radius_m", Config::radius_m)
       .set("particle_density_kg_m3", Config::particle_density_kg_m3)
       .set("relative_permeability", Config::relative_permeability)
       .set("fluid_density_kg_m3", Config::fluid_density_kg_m3).set("viscosity_Pa_s", Config::viscosity_Pa_s)

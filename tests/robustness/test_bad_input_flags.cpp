@@ -125,6 +125,12 @@ TEST_CASE("paper flags: an output path that is a file, and good flags that are t
   CHECK(held.status == -1);
   CHECK_FALSE(held.config.magnetic_extrapolation);
   CHECK(good.config.near_field_far_motion);  // the default
+  CHECK(good.config.near_field_far_forces);
+  CHECK(paper::far_forces(good.config));
+  const Outcome no_forces = parse(paper::Scene::chain_formation, {"--output", (dir / "ok").string(), "--no-near-field-far-forces"});
+  CHECK(no_forces.status == -1);
+  CHECK_FALSE(no_forces.config.near_field_far_forces);
+  CHECK_FALSE(paper::far_forces(no_forces.config));
   const Outcome no_motion = parse(paper::Scene::chain_formation, {"--output", (dir / "ok").string(), "--no-near-field-far-motion"});
   CHECK(no_motion.status == -1);
   CHECK_FALSE(no_motion.config.near_field_far_motion);
@@ -132,6 +138,7 @@ TEST_CASE("paper flags: an output path that is a file, and good flags that are t
   paper::Config no_far = good.config;
   no_far.near_field_far_interval = 0;
   CHECK_FALSE(paper::far_motion(no_far));  // only with the far field
+  CHECK_FALSE(paper::far_forces(no_far));
   paper::Config short_interval = good.config;
   short_interval.magnetic_interval = 20;
   CHECK_FALSE(paper::far_motion(short_interval));  // and from K = 40 on
