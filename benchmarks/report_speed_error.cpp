@@ -17,7 +17,8 @@
 // far_field_interval_steps, knob far_field, value L), and the same with the far pairs' forces
 // kept at the solve's (NearFieldUpdateParameters::far_forces off, knob far_forces), and with
 // the far pairs' field on the moments following their motion (NearFieldUpdateParameters::
-// far_motion, knob far_motion, value L); dt.
+// far_motion, knob far_motion, value L); the default with all three and its sweeps within a
+// shorter moment reach (knob far_moment_reach, value the moment reach [m]); dt.
 //
 // Per setting, over `--seeds` seeds (placements) of `--window-ms` simulated ms each:
 //   s_per_simulated_ms  CPU time of the run (one thread, measurements excluded; cpu_time.hpp)
@@ -47,7 +48,7 @@
 // interval curve): K = 1, the other knobs at their defaults.
 //
 //   report_speed_error [--window-ms 0.2] [--seeds 3]
-//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|far_forces|far_motion|dt[,...]]
+//                      [--knob all|reference|tolerance|periodic|interval|near|moments|table_update|extrapolate|restart|moment_reach|far_field|far_forces|far_motion|far_moment_reach|dt[,...]]
 //                      [--out perf_speed_error.csv] [--more] [--snapshots 25]
 // (knob table_update: the paper scenes' default, K = 20 with the near-field update, with 16- and
 // 32-cell tables; its 64-cell point is the moments row of the same K.)
@@ -384,20 +385,25 @@ std::vector<Setting> settings(bool more) {
   // Knob far_motion: the same with the far pairs' and images' field on the moments following
   // the particles' motion since the solve to first order at each product (the Sum's stored
   // pair gradients), instead of the rest field's extrapolation.
-  auto far_row = [&](std::uint64_t kk, int far, const std::string& knob) {
+  // Knob far_moment_reach: the paper scenes' default (K = 80, the far field, forces and motion
+  // every 16 steps) with the sweeps over the pairs within a shorter moment reach; the far
+  // products then carry the other near pairs' field of the moments' change and of the motion.
+  auto far_row = [&](std::uint64_t kk, int far, const std::string& knob, double moment_gap = -1.0) {
     Knobs k = d;
     k.magnetic_interval = kk;
     k.near_field_gap_m = 20e-6;
     k.near_moment_sweeps = 2;
+    k.near_moment_gap_m = moment_gap;
     k.extrapolate = true;
     k.far_field_interval = far;
     k.far_forces = knob != "far_forces";
-    k.far_motion = knob == "far_motion";
+    k.far_motion = knob == "far_motion" || knob == "far_moment_reach";
     s.push_back({knob,
-                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps far field" +
+                 "K=" + std::to_string(kk) + " near-field update 20um 2 sweeps" +
+                     (moment_gap >= 0.0 ? " within " + g(moment_gap * 1e6) + "um" : "") + " far field" +
                      (k.far_motion ? " and motion" : "") + " every " + std::to_string(far) +
                      (k.far_forces ? " steps" : " steps without its forces") + " extrapolated slab table=32",
-                 static_cast<double>(far), with(slab(32)), k});
+                 moment_gap >= 0.0 ? moment_gap : static_cast<double>(far), with(slab(32)), k});
   };
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{
            {80, 0}, {80, 4}, {80, 8}, {80, 16}, {80, 32}, {40, 0}, {40, 8}, {20, 0}, {20, 4}}) {
@@ -409,6 +415,7 @@ std::vector<Setting> settings(bool more) {
   for (const auto& [kk, far] : std::vector<std::pair<std::uint64_t, int>>{{80, 4}, {80, 8}, {80, 16}, {40, 8}, {20, 4}}) {
     far_row(kk, far, "far_motion");
   }
+  for (const double moment_gap : {20e-6, 15e-6, 10e-6, 5e-6}) far_row(80, 16, "far_moment_reach", moment_gap);
   for (const double dt : {5e-8, 2e-7}) {
     Knobs k = d;
     k.time_step_s = dt;
