@@ -39,7 +39,7 @@ using namespace mrfluid;
 using Sum = paper::PaperDipoleSum;
 
 struct PaperKernels {
-  Domain cell{Vec3::Zero(), Vec3::Constant(paper::Config::cell_m), {true, true, false}};
+  Domain cell = paper::paper_domain();
   Particles particles = paper::paper_particles(cell, 1);
   magnetic::CuboidMagnets magnets = magnetic::paper_magnets(0.3);
   std::vector<Vec3> external, moments, local;

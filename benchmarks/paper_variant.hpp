@@ -71,22 +71,18 @@ using VariantPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls,
 template <class Sum, class... Extra>
 using VariantSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, VariantPhysics<Sum, Extra...>>;
 
-inline const Domain& paper_cell() {
-  static const Domain box{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
-  return box;
-}
-
 /// The still-fluid paper scene with `sum`, the knobs and `extra` policies; the last solve goes to
 /// *record. dt above the stability estimate warns instead of throwing (the dt sweep measures
 /// what happens).
 template <class Sum, class... Extra>
 VariantSimulation<Sum, Extra...> make_variant(Sum sum, const Knobs& k, MagneticRecord* record, Extra... extra) {
-  const Domain& box = paper_cell();
-  const contact::SpringDashpotParameters law{
-      .normal_stiffness_N_m = Config{}.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
-      .tangential_stiffness_N_m = Config{}.contact_stiffness_N_m, .tangential_damping_N_s_m = Config::damping_N_s_m,
-      .friction_coefficient = Config::friction};
-  const fluid::FluidProperties oil{.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
+  const Domain box = paper_domain();
+  Config c;  // Table 1 and the scenes' defaults, with the knobs' dt, K and extrapolation
+  c.time_step_s = k.time_step_s;
+  c.magnetic_interval = k.magnetic_interval;
+  c.magnetic_extrapolation = k.extrapolate;
+  const contact::SpringDashpotParameters law = contact_law(c);
+  const fluid::FluidProperties oil = carrier_fluid();
   magnetic::MutualSolverParameters solver;
   solver.relative_tolerance = k.solver_tolerance;
   RecordedMagnetics<Sum> magnetics{magnetic::paper_magnets(k.polarization_T), magnetic::LinearMagnetization{}, solver,
@@ -98,17 +94,11 @@ VariantSimulation<Sum, Extra...> make_variant(Sum sum, const Knobs& k, MagneticR
                               fluid::AddedMass<fluid::StillFluid>{oil},
                               fluid::RotationalDrag<fluid::StillFluid>{oil},
                               Slow<RecordedMagnetics<Sum>>{std::move(magnetics)},
-                              magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = Config{}.max_overlap_warning,
-                                                                  .check_every_steps = 10,
-                                                                  .contact_damping_N_s_m = Config::damping_N_s_m,
-                                                                  .contact_stiffness_N_m = Config{}.contact_stiffness_N_m}},
+                              runaway_detector(c),
                                         std::move(extra)...};
   Particles particles = paper_particles(box, k.seed);
-  SimulationOptions options{.time_step_s = k.time_step_s,
-                            .on_unstable_time_step = TimeStepCheck::warn,
-                            .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
-                            .slow_interval_steps = k.magnetic_interval,
-                            .extrapolate_slow_forces = k.extrapolate};
+  SimulationOptions options = simulation_options(c, particles);
+  options.on_unstable_time_step = TimeStepCheck::warn;
   return VariantSimulation<Sum, Extra...>{std::move(particles), box, std::move(physics), options,
                                 neighbour::VerletList<>{0.1 * Config::radius_m}};
 }

@@ -163,15 +163,45 @@ using Physics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, fluid:
 template <class Flow>
 using PaperSimulation = Simulation<VelocityVerlet, neighbour::VerletList<>, Physics<Flow>>;
 
+/// The paper's cell: periodic in x and y, walls at z = 0 and z = cell_m [m].
+inline Domain paper_domain() { return Domain{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}}; }
+
+/// Table 1's contact law (spheres and walls alike) at `c`'s stiffness.
+inline contact::SpringDashpotParameters contact_law(const Config& c) {
+  return {.normal_stiffness_N_m = c.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
+          .tangential_stiffness_N_m = c.contact_stiffness_N_m, .tangential_damping_N_s_m = Config::damping_N_s_m,
+          .friction_coefficient = Config::friction};
+}
+
+/// Table 1's carrier fluid.
+inline fluid::FluidProperties carrier_fluid() {
+  return {.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
+}
+
+/// The runaway-overlap detector as the scenes set it (every 10 steps, `c`'s threshold).
+inline magnetic::RunawayOverlapDetector<> runaway_detector(const Config& c) {
+  return magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = c.max_overlap_warning,
+                                             .stop_on_runaway = c.stop_on_runaway,
+                                             .check_every_steps = 10,
+                                             .contact_damping_N_s_m = Config::damping_N_s_m,
+                                             .contact_stiffness_N_m = c.contact_stiffness_N_m}};
+}
+
+/// The Simulation's options for `particles`: `c`'s dt, K and extrapolation, the neighbour list
+/// wide enough for every pair policy (analysis::required_neighbour_gap_m).
+inline SimulationOptions simulation_options(const Config& c, const Particles& particles) {
+  return SimulationOptions{.time_step_s = c.time_step_s,
+                           .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
+                           .slow_interval_steps = c.magnetic_interval,
+                           .extrapolate_slow_forces = c.magnetic_extrapolation};
+}
+
 /// The scene's simulation: particles placed from the seed, every policy set from `c`.
 template <class Flow>
 PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& flow, WarningSink warnings = {}) {
-  const Domain box{Vec3::Zero(), Vec3::Constant(Config::cell_m), {true, true, false}};
-  const contact::SpringDashpotParameters law{
-      .normal_stiffness_N_m = c.contact_stiffness_N_m, .normal_damping_N_s_m = Config::damping_N_s_m,
-      .tangential_stiffness_N_m = c.contact_stiffness_N_m, .tangential_damping_N_s_m = Config::damping_N_s_m,
-      .friction_coefficient = Config::friction};
-  const fluid::FluidProperties oil{.density_kg_m3 = Config::fluid_density_kg_m3, .viscosity_Pa_s = Config::viscosity_Pa_s};
+  const Domain box = paper_domain();
+  const contact::SpringDashpotParameters law = contact_law(c);
+  const fluid::FluidProperties oil = carrier_fluid();
   const Vec3 upper_wall_velocity = upper_wall_velocity_of(scene, c);
 
   Physics<Flow> physics{contact::LinearSpringDashpot{law},
@@ -182,11 +212,7 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                         Slow<Magnetics>{Magnetics{magnetic::paper_magnets(c.polarization_T),
                                                   magnetic::LinearMagnetization{},
                                                   magnetic::MutualSolverParameters{}, paper_dipole_sum(box)}},
-                        magnetic::RunawayOverlapDetector<>{{.overlap_fraction_threshold = c.max_overlap_warning,
-                                                            .stop_on_runaway = c.stop_on_runaway,
-                                                            .check_every_steps = 10,
-                                                            .contact_damping_N_s_m = Config::damping_N_s_m,
-                                                            .contact_stiffness_N_m = c.contact_stiffness_N_m}},
+                        runaway_detector(c),
                         NearField{{.reach_gap_m = c.near_field_reach_m,
                                    .moment_sweeps = c.near_field_sweeps,
                                    .far_field_interval_steps = far_field_interval(c),
@@ -195,10 +221,7 @@ PaperSimulation<Flow> make_simulation(Scene scene, const Config& c, const Flow& 
                                   magnetic::paper_magnets(c.polarization_T)}};
 
   Particles particles = paper_particles(box, c.seed);
-  SimulationOptions options{.time_step_s = c.time_step_s,
-                            .extra_neighbour_gap_m = analysis::required_neighbour_gap_m(particles),
-                            .slow_interval_steps = c.magnetic_interval,
-                            .extrapolate_slow_forces = c.magnetic_extrapolation};
+  SimulationOptions options = simulation_options(c, particles);
   options.warnings = std::move(warnings);
   return PaperSimulation<Flow>{std::move(particles), box, std::move(physics), options,
                                neighbour::VerletList<>{0.1 * Config::radius_m}};
