@@ -5,13 +5,20 @@
 // Flood 2014), not against the code under test.
 #include <doctest/doctest.h>
 
+#include "../magnetic/dipole_test_support.hpp"
 #include "restart_support.hpp"
 
 #include <mrfluid/core/random.hpp>
 #include <mrfluid/core/random_packing.hpp>
+#include <mrfluid/magnetic/slab_ewald_sum.hpp>
+#include <mrfluid/magnetic/wall_image_sum.hpp>
 
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 using namespace mrfluid;
@@ -121,4 +128,53 @@ TEST_CASE("the paper scene with history force run twice from one seed: bit-ident
   other.seed = 2;
   auto d = mrfluid::test::paper_simulation_with_history(other, 0.1 * paper::Config::radius_m);
   CHECK_FALSE(bitwise_equal<Vec3>(d.particles().position(), a.particles().position()));
+}
+
+TEST_CASE("dense dipole products and energies do not depend on where the caller's arrays sit") {
+  // Eigen starts the packets of a product over a Map at the first aligned element, so that a
+  // product over the caller's array would sum in an order set by the array's address. Offsets
+  // of 0-3 Vec3 (24 bytes each) from one allocation put the array at every residue modulo 16
+  // and 32 bytes (the SSE2 and AVX packets): every result must repeat to the last bit.
+  using magnetic::PointDipole;
+  const Domain slab{Vec3::Zero(), Vec3::Constant(1e-4), {true, true, false}};
+  const Particles p = magnetic::test_support::random_spheres(40, 1e-4, 11);
+  const Index n = p.size();
+  std::vector<Vec3> moments(n);
+  for (Index i = 0; i < n; ++i) {
+    moments[i] = 1e-11 * Vec3(std::sin(1.0 + i), std::cos(2.0 * i), 1.0 + 0.1 * std::sin(3.0 * i));
+  }
+  FlagBuffer flags;
+  const StepContext ctx{0.0, 0.0, 0, &slab, &flags};
+  magnetic::WallImageSum<PointDipole> walls{magnetic::WallImageParameters{}};
+  walls.prepare(p, slab, ctx);
+  magnetic::SlabEwaldSum<PointDipole> ewald;
+  ewald.prepare(p, slab, ctx);
+  REQUIRE(flags.size() == 0);
+
+  struct Results {
+    std::vector<Vec3> wall_field, ewald_force;
+    double ewald_energy_J = 0.0;
+  };
+  auto evaluate_at = [&](Index offset) {
+    std::vector<Vec3> m_storage(n + 4, Vec3::Zero()), h_storage(n + 4, Vec3::Zero()), f_storage(n + 4, Vec3::Zero());
+    std::copy(moments.begin(), moments.end(), m_storage.begin() + static_cast<std::ptrdiff_t>(offset));
+    const std::span<const Vec3> m(m_storage.data() + offset, n);
+    const std::span<Vec3> h(h_storage.data() + offset, n);
+    const std::span<Vec3> f(f_storage.data() + offset, n);
+    Results r;
+    walls.apply(p, slab, m, h);
+    r.wall_field.assign(h.begin(), h.end());
+    r.ewald_energy_J = ewald.add_forces(p, slab, m, f, ctx);
+    r.ewald_force.assign(f.begin(), f.end());
+    return r;
+  };
+  const Results reference = evaluate_at(0);
+  CHECK(reference.ewald_energy_J != 0.0);
+  for (Index offset = 1; offset < 4; ++offset) {
+    CAPTURE(offset);
+    const Results r = evaluate_at(offset);
+    CHECK(bitwise_equal<Vec3>(r.wall_field, reference.wall_field));
+    CHECK(bitwise_equal<Vec3>(r.ewald_force, reference.ewald_force));
+    CHECK(std::bit_cast<std::uint64_t>(r.ewald_energy_J) == std::bit_cast<std::uint64_t>(reference.ewald_energy_J));
+  }
 }
