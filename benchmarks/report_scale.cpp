@@ -7,21 +7,30 @@
 // Verlet at dt = 5e-8 s; Verlet list with a 1 um skin.
 // Every size runs the same number of steps, so the contact population is statistically the same.
 // Memory: resident set growth while the scene is built and run (/proc/self/statm), per particle.
+// Storage order (the rows of each N): `placed`, the lattice's row-major order (x fastest);
+// `shuffled`, a random permutation of it (what random placement gives); `morton` and `cells`,
+// the shuffled particles reordered by neighbour::morton_order or neighbour::cell_order on cells
+// of the list's reach before the Simulation is built.
 //
-//   report_scale [largest N = 1000000] [timed steps = 100]
+//   report_scale [largest N = 1000000] [timed steps = 100] [orders = placed,shuffled,morton,cells]
 #include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
 #include <mrfluid/core/random.hpp>
 #include <mrfluid/integrate/simulation.hpp>
+#include <mrfluid/neighbour/spatial_order.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <numeric>
+#include <random>
+#include <string>
 
 namespace {
 
@@ -58,10 +67,25 @@ pay_only::Scene lattice_scene(std::size_t n) {
   return scene;
 }
 
-void measure(std::size_t n, std::uint64_t steps) {
+void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
+  if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells") {
+    std::fprintf(stderr, "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells\n",
+                 order.c_str());
+    std::exit(2);
+  }
   const double before = resident_bytes();
   const double built = perf::cpu_seconds();
   pay_only::Scene scene = lattice_scene(n);
+  if (order != "placed") {
+    std::vector<Index> shuffle(n);
+    std::iota(shuffle.begin(), shuffle.end(), Index{0});
+    std::shuffle(shuffle.begin(), shuffle.end(), std::mt19937_64(23));
+    scene.particles.reorder(shuffle);
+  }
+  // Cells of the list's reach: 2 R_max + skin.
+  const double reach_m = 2 * scene.particles.max_radius() + pay_only::kSkin_m;
+  if (order == "morton") scene.particles.reorder(neighbour::morton_order(scene.particles, scene.domain, reach_m));
+  if (order == "cells") scene.particles.reorder(neighbour::cell_order(scene.particles, scene.domain, reach_m));
   const double build_s = (perf::cpu_seconds() - built);
   using Law = contact::LinearSpringDashpot;
   using Search = neighbour::VerletList<>;
@@ -81,7 +105,8 @@ void measure(std::size_t n, std::uint64_t steps) {
     if (scene.domain.minimum_image(p.position()[r.j] - p.position()[r.i]).norm() < p.radius()[r.i] + p.radius()[r.j]) ++contacts;
   }
   const double nd = static_cast<double>(n);
-  std::printf("| %zu | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f |\n", n, static_cast<unsigned long long>(steps),
+  std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f |\n", n, order.c_str(),
+              static_cast<unsigned long long>(steps),
               1e9 * wall / (static_cast<double>(steps) * nd), bytes / nd, 2 * contacts / nd,
               static_cast<double>(snapshot.pairs.size()) / nd, static_cast<unsigned long long>(sim.search().rebuild_count()),
               build_s);
@@ -93,9 +118,16 @@ void measure(std::size_t n, std::uint64_t steps) {
 int main(int argc, char** argv) {
   const std::size_t largest = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1000000;
   const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100;
-  std::printf("| N | timed steps | ns per particle-step | resident bytes per particle | contacts per particle | "
-              "candidate pairs per particle | list rebuilds | scene build [s] |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
-  for (std::size_t n = 1000; n <= largest; n *= 10) measure(n, steps);
+  const std::string orders = argc > 3 ? argv[3] : "placed,shuffled,morton,cells";
+  std::printf("| N | storage order | timed steps | ns per particle-step | resident bytes per particle | "
+              "contacts per particle | candidate pairs per particle | list rebuilds | scene build [s] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t n = 1000; n <= largest; n *= 10) {
+    for (std::size_t at = 0; at <= orders.size();) {
+      const std::size_t comma = std::min(orders.find(',', at), orders.size());
+      measure(n, steps, orders.substr(at, comma - at));
+      at = comma + 1;
+    }
+  }
   return 0;
 }
