@@ -19,12 +19,16 @@
 /// | end of step       | `q.end_step(particles, ctx)`, after the last kick | void          |
 /// | time scale        | `P::time_scale`                                  | TimeScale      |
 /// | checkpoint        | `p.save(out)`, `q.load(in)`                      | void           |
+/// | reorder           | `q.reorder(order)`, after the particles were     | void           |
+/// |                   | reordered (Simulation::reorder): new slot k holds the particle of |  |
+/// |                   | slot order[k]; for caches indexed by slot         |                |
 
 #include "mrfluid/core/interaction.hpp"
 #include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/serialization.hpp"
 
 #include <concepts>
+#include <span>
 #include <type_traits>
 
 namespace mrfluid {
@@ -86,6 +90,12 @@ concept LimitsTimeStep = requires(const P& p, const Particles& ps) {
 
 template <class P>
 concept HasEndStep = requires(P& p, const Particles& ps, const StepContext& c) { p.end_step(ps, c); };
+
+/// A policy that keeps per-slot caches between evaluations and moves them with the particles
+/// when a Simulation reorders them. A policy without the hook must not rely on slot order
+/// between evaluations (or key its caches by particle id, as the magnetic policies do).
+template <class P>
+concept ReordersWithParticles = requires(P& p, std::span<const Index> order) { p.reorder(order); };
 
 template <class P>
 concept DeclaresTimeScale = requires {

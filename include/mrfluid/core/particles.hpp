@@ -17,9 +17,24 @@
 #include <numeric>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mrfluid {
+
+namespace detail {
+/// values[k] <- values[order[k]] (new slot k holds what slot order[k] held), as
+/// Particles::reorder moves the particles. An array of another size than `order` (empty: not
+/// yet set; or of another length, e.g. three values per particle) is left alone: it is
+/// recomputed before it is read. `order` is a permutation (Particles::reorder checks it).
+template <class Vector>
+void permute_slots(Vector& values, std::span<const Index> order) {
+  if (values.size() != order.size()) return;
+  Vector copy(values.size());
+  for (Index k = 0; k < order.size(); ++k) copy[k] = std::move(values[order[k]]);
+  values = std::move(copy);
+}
+}  // namespace detail
 
 /// Everything needed to add one sphere. Give either density_kg_m3 or mass_kg (mass wins if > 0).
 struct ParticleSpec {
@@ -158,10 +173,7 @@ class Particles {
       }
       seen[k] = true;
     }
-    auto permute = [&](auto& v) {
-      auto copy = v;
-      for (Index k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
-    };
+    auto permute = [&](auto& v) { detail::permute_slots(v, order); };
     permute(position_); permute(velocity_); permute(angular_velocity_); permute(force_);
     permute(torque_); permute(magnetic_moment_); permute(radius_); permute(mass_);
     permute(inertia_); permute(relative_permeability_); permute(id_); permute(image_);

@@ -1,10 +1,13 @@
 #pragma once
 /// \file particle_store.hpp
 /// Per-particle state of the body policies that declare a `particle_state_type` (wall contact
-/// histories, history-force memory), one array per policy, indexed by particle slot.
+/// histories, history-force memory), one array per policy, indexed by particle slot; they move
+/// with their particles when a Simulation reorders them (detail::permute_slots, particles.hpp).
 
 #include "mrfluid/core/concepts.hpp"
+#include "mrfluid/core/particles.hpp"
 
+#include <span>
 #include <tuple>
 #include <vector>
 
@@ -28,6 +31,10 @@ class ParticleStore {
   void resize(std::size_t n) {
     std::apply([&](auto&... s) { (resize_one(s, n), ...); }, states_);
   }
+  /// Moves every state with its particle (detail::permute_slots).
+  void reorder(std::span<const Index> order) {
+    std::apply([&](auto&... s) { (reorder_one(s, order), ...); }, states_);
+  }
   template <std::size_t I>
   [[nodiscard]] auto& states() noexcept { return std::get<I>(states_); }
   template <std::size_t I>
@@ -44,6 +51,10 @@ class ParticleStore {
   template <class S>
   static void resize_one(S& s, std::size_t n) {
     if constexpr (!std::is_same_v<S, detail::NoParticleState>) s.resize(n);
+  }
+  template <class S>
+  static void reorder_one(S& s, std::span<const Index> order) {
+    if constexpr (!std::is_same_v<S, detail::NoParticleState>) detail::permute_slots(s, order);
   }
   template <class S>
   static void save_one(OutArchive& out, const S& s) {

@@ -24,6 +24,7 @@
 #include "mrfluid/integrate/particle_store.hpp"
 #include "mrfluid/integrate/velocity_verlet.hpp"
 #include "mrfluid/neighbour/search.hpp"
+#include "mrfluid/neighbour/spatial_order.hpp"
 
 #include <algorithm>
 #include <array>
@@ -85,6 +86,13 @@ struct SimulationOptions {
   /// trajectory is the same either way; off, energy() reports drag_work_J as NaN (unknown) in a
   /// force set with drag, so that total_J() cannot pass for closed.
   bool tally_drag_work = true;
+  /// Sort the particles for locality every this many steps (0: never): before the evaluation
+  /// of every step that is a multiple of it, the storage order becomes neighbour::cell_order on
+  /// cells of the neighbour range (Simulation::reorder). Ids travel with the particles; outputs
+  /// by slot change order. Pays at large N once the particles have mixed (docs/performance.md,
+  /// target 3; LAMMPS's `atom_modify sort` does the same). With slow field policies, a multiple
+  /// of slow_interval_steps, so that the slow policies refresh right after each sort.
+  std::uint64_t sort_interval_steps = 0;
   WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
 };
 
@@ -113,6 +121,12 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     require_non_negative("SimulationOptions::extra_neighbour_gap_m", options_.extra_neighbour_gap_m);
     if (options_.slow_interval_steps < 1) {
       throw InvalidArgument("SimulationOptions::slow_interval_steps", "0", "an integer >= 1");
+    }
+    if (any_slow_field && options_.sort_interval_steps % options_.slow_interval_steps != 0) {
+      throw InvalidArgument("SimulationOptions::sort_interval_steps", std::to_string(options_.sort_interval_steps),
+                            "0 or a multiple of slow_interval_steps (" +
+                                std::to_string(options_.slow_interval_steps) +
+                                "), so that the slow field policies refresh right after a sort");
     }
     for (Index i = 0; i < particles_.size(); ++i) domain_.wrap(particles_.position()[i], particles_.image()[i]);
     particle_states_.resize(particles_.size());
@@ -210,6 +224,10 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
 
   // ---- running -----------------------------------------------------------------------------
   void step() {
+    if (options_.sort_interval_steps > 0 && (step_ + 1) % options_.sort_interval_steps == 0 && !particles_.empty()) {
+      reorder(neighbour::cell_order(particles_, domain_, 2.0 * particles_.max_radius() + pair_gap() +
+                                                             options_.extra_neighbour_gap_m));
+    }
     Stepper{}.step(*this, dt_s_);
     ++step_;
     // t = t_offset + n dt, not a running sum, so that long runs accumulate no round-off.
@@ -233,6 +251,30 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       step();
       notify_all(observers...);
     }
+  }
+
+  /// Puts the particles in a new storage order between steps: new slot k holds the particle
+  /// now in slot order[k] (Particles::reorder, which checks that `order` is a permutation;
+  /// neighbour/spatial_order.hpp computes orders for locality). What the Simulation keeps per
+  /// slot moves along (per-particle policy states, the drag and added mass of the last
+  /// evaluation, the held slow forces); pairs keep their states by ids; policies with per-slot
+  /// caches move them (ReordersWithParticles) or find the change by ids; the neighbour search
+  /// rebuilds at the next step. The trajectory by id is unchanged: the pair loop runs in id
+  /// order and the body, drag and kick loops per particle, so their forces repeat bit for bit;
+  /// field policies that sum over particles in slot order repeat to rounding
+  /// (tests/integrate/test_reorder.cpp).
+  void reorder(std::span<const Index> order) {
+    particles_.reorder(order);
+    particle_states_.reorder(order);
+    detail::permute_slots(drag_, order);
+    detail::permute_slots(added_mass_, order);
+    slow_.reorder(order);
+    pair_store_.reindex(particles_);
+    forces_.for_each([&](auto& p, auto) {
+      if constexpr (ReordersWithParticles<std::decay_t<decltype(p)>>) p.reorder(order);
+    });
+    neighbour::search_traits<Search>::invalidate(search_);
+    kick_.invalidate();  // its cached gains are re-read and compared slot by slot
   }
 
   [[nodiscard]] Snapshot snapshot() const {

@@ -12,6 +12,7 @@
 /// 25 (2004) 335). Until two refreshes of the same particles exist, f = 0. The stored energy is
 /// held either way. Torques follow the forces.
 
+#include "mrfluid/core/particles.hpp"
 #include "mrfluid/core/serialization.hpp"
 #include "mrfluid/core/types.hpp"
 
@@ -74,6 +75,14 @@ class SlowFieldHold {
       force[i] += force_[i] + fraction * (force_[i] - previous_force_[i]);
       torque[i] += torque_[i] + fraction * (torque_[i] - previous_torque_[i]);
     }
+  }
+
+  /// The held forces move with their particles (Simulation::reorder; detail::permute_slots).
+  void reorder(std::span<const Index> order) {
+    permute_slots(force_, order);
+    permute_slots(torque_, order);
+    permute_slots(previous_force_, order);
+    permute_slots(previous_torque_, order);
   }
 
   void save(OutArchive& out) const {

@@ -78,6 +78,11 @@ class FixedInducedDipoles {
   /// From the last evaluation, per particle: the applied field [A/m] and the moments [A m^2].
   [[nodiscard]] std::span<const Vec3> external_field_A_m() const noexcept { return external_; }
   [[nodiscard]] std::span<const Vec3> moments_A_m2() const noexcept { return moments_; }
+  /// Those move with their particles (Simulation::reorder).
+  void reorder(std::span<const Index> order) {
+    mrfluid::detail::permute_slots(external_, order);
+    mrfluid::detail::permute_slots(moments_, order);
+  }
   [[nodiscard]] const Sources& sources() const noexcept { return sources_; }
   [[nodiscard]] Sources& sources() noexcept { return sources_; }
   [[nodiscard]] const Law& law() const noexcept { return law_; }

@@ -156,6 +156,17 @@ class MutualDipoles {
   /// Forget the warm start (the next solve starts cold).
   void reset_warm_start() noexcept { previous_ids_.clear(); }
 
+  /// The warm start and the last evaluation's per-particle fields move with their particles
+  /// (Simulation::reorder), so that the next solve still starts warm.
+  void reorder(std::span<const Index> order) {
+    mrfluid::detail::permute_slots(external_, order);
+    mrfluid::detail::permute_slots(local_, order);
+    mrfluid::detail::permute_slots(moments_, order);
+    mrfluid::detail::permute_slots(previous_moments_, order);
+    mrfluid::detail::permute_slots(gradient_, order);
+    mrfluid::detail::permute_slots(previous_ids_, order);
+  }
+
   /// Checkpoint: the warm start and the last report, so that a restarted run repeats bit for bit.
   void save(OutArchive& out) const {
     out.write(previous_moments_);

@@ -9,13 +9,14 @@
 /// docs/performance.md, target 3). The helpers are in `neighbour::morton`, not in a `detail`
 /// namespace, which would hide mrfluid::detail from this folder's headers.
 ///
-/// Use one once, on the particles, before a Simulation is built:
+/// Use one on the particles before a Simulation is built, or on a running one, which moves its
+/// per-slot state (contact histories, drag, the magnetic policies' caches) along:
 ///
 ///     particles.reorder(neighbour::cell_order(particles, domain, 2 * max_radius + skin));
+///     sim.reorder(neighbour::cell_order(sim.particles(), sim.domain(), 2 * max_radius + skin));
 ///
-/// A Simulation's per-particle state (contact histories, drag, the magnetic policies' moments)
-/// is indexed by storage slot, so the particles are not reordered under a running one. Ids
-/// travel with their particles (Particles::reorder), so outputs keyed by id are unchanged.
+/// SimulationOptions::sort_interval_steps does the second every that many steps. Ids travel
+/// with their particles (Particles::reorder), so outputs keyed by id are unchanged.
 ///
 /// A grid of more than 2^21 cells along an axis would not fit the 63-bit key: cells are then
 /// enlarged along that axis to fit (the order stays local, only coarser). Centres outside the
