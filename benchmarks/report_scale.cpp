@@ -10,9 +10,15 @@
 // Storage order (the rows of each N): `placed`, the lattice's row-major order (x fastest);
 // `shuffled`, a random permutation of it (what random placement gives); `morton` and `cells`,
 // the shuffled particles reordered by neighbour::morton_order or neighbour::cell_order on cells
-// of the list's reach before the Simulation is built.
+// of the list's reach before the Simulation is built; `resorted`, the shuffled particles put in
+// cell_order by the running Simulation (Simulation::reorder, what
+// SimulationOptions::sort_interval_steps does) after its warm-up. For `resorted` the last column
+// is the CPU time of that one sort (the order, the permutation of every per-slot state) and of
+// the step after it, whose neighbour list is rebuilt, per particle: what a sort costs, to set
+// against its gain.
 //
-//   report_scale [largest N = 1000000] [timed steps = 100] [orders = placed,shuffled,morton,cells]
+//   report_scale [largest N = 1000000] [timed steps = 100]
+//                [orders = placed,shuffled,morton,cells,resorted]
 #include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
@@ -68,8 +74,9 @@ pay_only::Scene lattice_scene(std::size_t n) {
 }
 
 void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
-  if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells") {
-    std::fprintf(stderr, "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells\n",
+  if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells" && order != "resorted") {
+    std::fprintf(stderr,
+                 "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells, resorted\n",
                  order.c_str());
     std::exit(2);
   }
@@ -94,6 +101,13 @@ void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
                                                       SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
                                                       Search{pay_only::kSkin_m}};
   sim.run(steps / 10);
+  double sort_s = -1.0;
+  if (order == "resorted") {
+    const double sort_start = perf::cpu_seconds();
+    sim.reorder(neighbour::cell_order(sim.particles(), sim.domain(), reach_m));
+    sim.run(1);
+    sort_s = perf::cpu_seconds() - sort_start;
+  }
   const double start = perf::cpu_seconds();
   sim.run(steps);
   const double wall = (perf::cpu_seconds() - start);
@@ -105,11 +119,13 @@ void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
     if (scene.domain.minimum_image(p.position()[r.j] - p.position()[r.i]).norm() < p.radius()[r.i] + p.radius()[r.j]) ++contacts;
   }
   const double nd = static_cast<double>(n);
-  std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f |\n", n, order.c_str(),
+  char sort_cost[32] = "-";
+  if (sort_s >= 0.0) std::snprintf(sort_cost, sizeof sort_cost, "%.0f", 1e9 * sort_s / nd);
+  std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f | %s |\n", n, order.c_str(),
               static_cast<unsigned long long>(steps),
               1e9 * wall / (static_cast<double>(steps) * nd), bytes / nd, 2 * contacts / nd,
               static_cast<double>(snapshot.pairs.size()) / nd, static_cast<unsigned long long>(sim.search().rebuild_count()),
-              build_s);
+              build_s, sort_cost);
   std::fflush(stdout);
 }
 
@@ -118,10 +134,11 @@ void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
 int main(int argc, char** argv) {
   const std::size_t largest = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1000000;
   const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100;
-  const std::string orders = argc > 3 ? argv[3] : "placed,shuffled,morton,cells";
+  const std::string orders = argc > 3 ? argv[3] : "placed,shuffled,morton,cells,resorted";
   std::printf("| N | storage order | timed steps | ns per particle-step | resident bytes per particle | "
-              "contacts per particle | candidate pairs per particle | list rebuilds | scene build [s] |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+              "contacts per particle | candidate pairs per particle | list rebuilds | scene build [s] | "
+              "in-run sort and the step after [ns per particle] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n = 1000; n <= largest; n *= 10) {
     for (std::size_t at = 0; at <= orders.size();) {
       const std::size_t comma = std::min(orders.find(',', at), orders.size());
