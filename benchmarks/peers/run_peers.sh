@@ -9,6 +9,10 @@
 # The contact scenes run 10 x steps (they are cheap, and the CPU clock of a whole peer process
 # resolves 1 ms).
 #
+# MRFLUID_PEER_ROUNDS=k (default 1) times every entry k times and keeps the smallest: on a shared
+# machine whose speed drifts from minute to minute, the best of a few rounds is what the code
+# costs, and the ratios are of those.
+#
 # With points.csv, the LAMMPS dipole rows are also written there (peer, s_per_simulated_ms at
 # dt = 1e-7 s, rms_force_error) for benchmarks/plot_speed_error.py.
 #
@@ -22,6 +26,7 @@ points=${4:-}
 [ -n "$points" ] && points=$(cd "$(dirname "$points")" && pwd)/$(basename "$points")
 warmup=$((steps / 10))
 ours="$build/benchmarks/peer_scene"
+rounds=${MRFLUID_PEER_ROUNDS:-1}
 export OMP_NUM_THREADS=1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -41,6 +46,15 @@ peer_us() {
   awk -v a="$with" -v b="$without" -v n="$steps" 'BEGIN{printf "%.3f", 1e6 * (a - b) / n}'
 }
 have() { command -v "$1" > /dev/null; }
+# The smallest of `rounds` outputs of a command that prints one number.
+best_of() {
+  local best="" value r
+  for ((r = 0; r < rounds; r++)); do
+    value=$("$@")
+    best=$(awk -v a="$best" -v b="$value" 'BEGIN{print (a == "" || b + 0 < a + 0) ? b : a}')
+  done
+  echo "$best"
+}
 
 lammps_contacts() { peer_us lmp -var data sphere.data -var warmup "$warmup" -var shear "$1" -in "$here/in.lammps_contacts" -log none; }
 liggghts_contacts() {
@@ -70,41 +84,41 @@ steps=$((10 * dipole_steps))
 warmup=$((steps / 10))
 for shear in 0 1; do
   scene=$([ $shear = 0 ] && echo contacts_still || echo contacts_shear)
-  us=$(ours_us "$scene")
-  lean=$(ours_us "${scene}_untallied")
+  us=$(best_of ours_us "$scene")
+  lean=$(best_of ours_us "${scene}_untallied")
   if have lmp; then
-    lammps=$(lammps_contacts $shear)
+    lammps=$(best_of lammps_contacts $shear)
     row "$scene" "LAMMPS gran/hooke/history" "$lammps" "$scene" "$us" "-"
     row "$scene" "LAMMPS gran/hooke/history" "$lammps" "${scene}_untallied" "$lean" "-"
   fi
   if have liggghts; then
-    liggghts=$(liggghts_contacts $shear)
+    liggghts=$(best_of liggghts_contacts $shear)
     row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "$scene" "$us" "-"
     row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "${scene}_untallied" "$lean" "-"
     if [ $shear = 1 ]; then
-      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming "$(ours_us contacts_shear_streaming)" "-"
+      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming "$(best_of ours_us contacts_shear_streaming)" "-"
       row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming_untallied \
-        "$(ours_us contacts_shear_streaming_untallied)" "-"
+        "$(best_of ours_us contacts_shear_streaming_untallied)" "-"
     fi
   fi
 done
 steps=$dipole_steps
 warmup=$((steps / 10))
 if have lmp; then
-  cut=$(lammps_dipoles none 0 0 0 0 cut)
-  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "$cut" dipoles_cutoff "$(ours_us dipoles_cutoff)" "$(error_of cut)"
-  slab=$(ours_us dipoles_slab)
-  e1=$(lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse)
+  cut=$(best_of lammps_dipoles none 0 0 0 0 cut)
+  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "$cut" dipoles_cutoff "$(best_of ours_us dipoles_cutoff)" "$(error_of cut)"
+  slab=$(best_of ours_us dipoles_slab)
+  e1=$(best_of lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse)
   row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 6x6x18" "$e1" dipoles_slab "$slab" "$(error_of ewald_coarse)"
-  e2=$(lammps_dipoles ewald 3e-5 9.2e4 8 24 ewald_fine)
+  e2=$(best_of lammps_dipoles ewald 3e-5 9.2e4 8 24 ewald_fine)
   row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 8x8x24" "$e2" dipoles_slab "$slab" "$(error_of ewald_fine)"
-  p1=$(lammps_dipoles pppm 3e-5 9.2e4 16 48 pppm)
+  p1=$(best_of lammps_dipoles pppm 3e-5 9.2e4 16 48 pppm)
   row dipoles "LAMMPS pppm/dipole slab, rc 3 d, mesh 16x16x48" "$p1" dipoles_slab "$slab" "$(error_of pppm)"
 fi
-paper=$(ours_us paper)
-paper1=$(ours_us paper_k1)
+paper=$(best_of ours_us paper)
+paper1=$(best_of ours_us paper_k1)
 
-echo "paper scene, seed $seed, $((10 * steps)) (contacts) and $steps (dipoles) steps after a tenth as many warm-up steps, one core, CPU time per step, $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "paper scene, seed $seed, $((10 * steps)) (contacts) and $steps (dipoles) steps after a tenth as many warm-up steps, one core, CPU time per step (best of $rounds), $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
 printf "| %s | %s | %s | %s | %s | %s | %s |\n" scene peer "peer us/step" "ours (mode)" "ours us/step" "peer / ours" "peer RMS force error"
 printf "|---|---|---|---|---|---|---|\n"
 for r in "${rows[@]}"; do
