@@ -9,9 +9,9 @@
 # The contact scenes run 10 x steps (they are cheap, and the CPU clock of a whole peer process
 # resolves 1 ms).
 #
-# MRFLUID_PEER_ROUNDS=k (default 1) times every entry k times and keeps the smallest: on a shared
-# machine whose speed drifts from minute to minute, the best of a few rounds is what the code
-# costs, and the ratios are of those.
+# MRFLUID_PEER_ROUNDS=k (default 1) times the whole set k times, in turn, and keeps each entry's
+# smallest: on a shared machine whose speed drifts from minute to minute, the best of a few
+# rounds is what the code costs, and the ratios are of those.
 #
 # With points.csv, the LAMMPS dipole rows are also written there (peer, s_per_simulated_ms at
 # dt = 1e-7 s, rms_force_error) for benchmarks/plot_speed_error.py.
@@ -46,16 +46,16 @@ peer_us() {
   awk -v a="$with" -v b="$without" -v n="$steps" 'BEGIN{printf "%.3f", 1e6 * (a - b) / n}'
 }
 have() { command -v "$1" > /dev/null; }
-# The smallest of `rounds` outputs of a command that prints one number.
-best_of() {
-  local best="" value r
-  for ((r = 0; r < rounds; r++)); do
-    value=$("$@")
-    best=$(awk -v a="$best" -v b="$value" 'BEGIN{print (a == "" || b + 0 < a + 0) ? b : a}')
-  done
-  echo "$best"
+# best[key]: the smallest value a command printed for `key` over the rounds so far.
+declare -A best
+measure() {
+  local key=$1 value
+  shift
+  value=$("$@")
+  if [[ -z "${best[$key]:-}" ]] || awk -v a="$value" -v b="${best[$key]}" 'BEGIN{exit !(a + 0 < b + 0)}'; then
+    best[$key]=$value
+  fi
 }
-
 lammps_contacts() { peer_us lmp -var data sphere.data -var warmup "$warmup" -var shear "$1" -in "$here/in.lammps_contacts" -log none; }
 liggghts_contacts() {
   peer_us liggghts -var data sphere.data -var warmup "$warmup" -var shear "$1" -in "$here/in.liggghts_contacts" -log none
@@ -79,44 +79,60 @@ if have lmp; then
 fi
 error_of() { [ -f "forces.$1.dump" ] && /usr/bin/python3 "$here/force_error.py" forces.reference.dump "forces.$1.dump" | awk '{printf "%.2g", $2}' || echo "-"; }
 
+# One round times every entry once; the rounds repeat the whole set, so that a slow minute of a
+# drifting machine costs one round of several entries rather than every round of one.
 dipole_steps=$steps
-steps=$((10 * dipole_steps))
-warmup=$((steps / 10))
+ours_contacts=(contacts_still contacts_still_untallied contacts_shear contacts_shear_untallied
+  contacts_shear_streaming contacts_shear_streaming_untallied)
+for ((round = 0; round < rounds; round++)); do
+  steps=$((10 * dipole_steps))
+  warmup=$((steps / 10))
+  for mode in "${ours_contacts[@]}"; do measure "ours:$mode" ours_us "$mode"; done
+  for shear in 0 1; do
+    if have lmp; then measure "lammps:$shear" lammps_contacts $shear; fi
+    if have liggghts; then measure "liggghts:$shear" liggghts_contacts $shear; fi
+  done
+  steps=$dipole_steps
+  warmup=$((steps / 10))
+  if have lmp; then
+    measure ours:dipoles_cutoff ours_us dipoles_cutoff
+    measure ours:dipoles_slab ours_us dipoles_slab
+    measure lammps:cut lammps_dipoles none 0 0 0 0 cut
+    measure lammps:ewald_coarse lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse
+    measure lammps:ewald_fine lammps_dipoles ewald 3e-5 9.2e4 8 24 ewald_fine
+    measure lammps:pppm lammps_dipoles pppm 3e-5 9.2e4 16 48 pppm
+  fi
+  measure ours:paper ours_us paper
+  measure ours:paper_k1 ours_us paper_k1
+done
+
 for shear in 0 1; do
   scene=$([ $shear = 0 ] && echo contacts_still || echo contacts_shear)
-  us=$(best_of ours_us "$scene")
-  lean=$(best_of ours_us "${scene}_untallied")
   if have lmp; then
-    lammps=$(best_of lammps_contacts $shear)
-    row "$scene" "LAMMPS gran/hooke/history" "$lammps" "$scene" "$us" "-"
-    row "$scene" "LAMMPS gran/hooke/history" "$lammps" "${scene}_untallied" "$lean" "-"
+    row "$scene" "LAMMPS gran/hooke/history" "${best[lammps:$shear]}" "$scene" "${best[ours:$scene]}" "-"
+    row "$scene" "LAMMPS gran/hooke/history" "${best[lammps:$shear]}" "${scene}_untallied" "${best[ours:${scene}_untallied]}" "-"
   fi
   if have liggghts; then
-    liggghts=$(best_of liggghts_contacts $shear)
-    row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "$scene" "$us" "-"
-    row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" "${scene}_untallied" "$lean" "-"
+    row "$scene" "LIGGGHTS hooke/stiffness" "${best[liggghts:$shear]}" "$scene" "${best[ours:$scene]}" "-"
+    row "$scene" "LIGGGHTS hooke/stiffness" "${best[liggghts:$shear]}" "${scene}_untallied" "${best[ours:${scene}_untallied]}" "-"
     if [ $shear = 1 ]; then
-      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming "$(best_of ours_us contacts_shear_streaming)" "-"
-      row "$scene" "LIGGGHTS hooke/stiffness" "$liggghts" contacts_shear_streaming_untallied \
-        "$(best_of ours_us contacts_shear_streaming_untallied)" "-"
+      for mode in contacts_shear_streaming contacts_shear_streaming_untallied; do
+        row "$scene" "LIGGGHTS hooke/stiffness" "${best[liggghts:1]}" "$mode" "${best[ours:$mode]}" "-"
+      done
     fi
   fi
 done
-steps=$dipole_steps
-warmup=$((steps / 10))
 if have lmp; then
-  cut=$(best_of lammps_dipoles none 0 0 0 0 cut)
-  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "$cut" dipoles_cutoff "$(best_of ours_us dipoles_cutoff)" "$(error_of cut)"
-  slab=$(best_of ours_us dipoles_slab)
-  e1=$(best_of lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse)
-  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 6x6x18" "$e1" dipoles_slab "$slab" "$(error_of ewald_coarse)"
-  e2=$(best_of lammps_dipoles ewald 3e-5 9.2e4 8 24 ewald_fine)
-  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 8x8x24" "$e2" dipoles_slab "$slab" "$(error_of ewald_fine)"
-  p1=$(best_of lammps_dipoles pppm 3e-5 9.2e4 16 48 pppm)
-  row dipoles "LAMMPS pppm/dipole slab, rc 3 d, mesh 16x16x48" "$p1" dipoles_slab "$slab" "$(error_of pppm)"
+  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "${best[lammps:cut]}" dipoles_cutoff "${best[ours:dipoles_cutoff]}" "$(error_of cut)"
+  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 6x6x18" "${best[lammps:ewald_coarse]}" dipoles_slab \
+    "${best[ours:dipoles_slab]}" "$(error_of ewald_coarse)"
+  row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 8x8x24" "${best[lammps:ewald_fine]}" dipoles_slab \
+    "${best[ours:dipoles_slab]}" "$(error_of ewald_fine)"
+  row dipoles "LAMMPS pppm/dipole slab, rc 3 d, mesh 16x16x48" "${best[lammps:pppm]}" dipoles_slab \
+    "${best[ours:dipoles_slab]}" "$(error_of pppm)"
 fi
-paper=$(best_of ours_us paper)
-paper1=$(best_of ours_us paper_k1)
+paper=${best[ours:paper]}
+paper1=${best[ours:paper_k1]}
 
 echo "paper scene, seed $seed, $((10 * steps)) (contacts) and $steps (dipoles) steps after a tenth as many warm-up steps, one core, CPU time per step (best of $rounds), $(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)"
 printf "| %s | %s | %s | %s | %s | %s | %s |\n" scene peer "peer us/step" "ours (mode)" "ours us/step" "peer / ours" "peer RMS force error"
