@@ -17,8 +17,14 @@
 // the step after it, whose neighbour list is rebuilt, per particle: what a sort costs, to set
 // against its gain.
 //
+// Rounds: the whole sweep (every size, every order) runs that many times in turn and each row
+// keeps its fastest round (the memory column: the first round's), so that the speed drift of a
+// shared machine over minutes, which moved the 1e3 rows by up to 1.8x, costs one round of many
+// rows rather than a whole row. The last lines give, per order, the largest size's cost over
+// the smallest's (target 3: within 2x).
+//
 //   report_scale [largest N = 1000000] [timed steps = 100]
-//                [orders = placed,shuffled,morton,cells,resorted]
+//                [orders = placed,shuffled,morton,cells,resorted] [rounds = 1]
 #include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
@@ -34,9 +40,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -73,13 +82,18 @@ pay_only::Scene lattice_scene(std::size_t n) {
   return scene;
 }
 
-void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
-  if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells" && order != "resorted") {
-    std::fprintf(stderr,
-                 "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells, resorted\n",
-                 order.c_str());
-    std::exit(2);
-  }
+/// One row of the table.
+struct Row {
+  double ns_per_particle_step = 0.0;
+  double bytes_per_particle = 0.0;
+  double contacts_per_particle = 0.0;
+  double pairs_per_particle = 0.0;
+  unsigned long long rebuilds = 0;
+  double build_s = 0.0;
+  double sort_ns_per_particle = -1.0;  ///< resorted only
+};
+
+Row measure(std::size_t n, std::uint64_t steps, const std::string& order) {
   const double before = resident_bytes();
   const double built = perf::cpu_seconds();
   pay_only::Scene scene = lattice_scene(n);
@@ -119,14 +133,13 @@ void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
     if (scene.domain.minimum_image(p.position()[r.j] - p.position()[r.i]).norm() < p.radius()[r.i] + p.radius()[r.j]) ++contacts;
   }
   const double nd = static_cast<double>(n);
-  char sort_cost[32] = "-";
-  if (sort_s >= 0.0) std::snprintf(sort_cost, sizeof sort_cost, "%.0f", 1e9 * sort_s / nd);
-  std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f | %s |\n", n, order.c_str(),
-              static_cast<unsigned long long>(steps),
-              1e9 * wall / (static_cast<double>(steps) * nd), bytes / nd, 2 * contacts / nd,
-              static_cast<double>(snapshot.pairs.size()) / nd, static_cast<unsigned long long>(sim.search().rebuild_count()),
-              build_s, sort_cost);
-  std::fflush(stdout);
+  return Row{1e9 * wall / (static_cast<double>(steps) * nd),
+             bytes / nd,
+             2 * contacts / nd,
+             static_cast<double>(snapshot.pairs.size()) / nd,
+             static_cast<unsigned long long>(sim.search().rebuild_count()),
+             build_s,
+             sort_s >= 0.0 ? 1e9 * sort_s / nd : -1.0};
 }
 
 }  // namespace
@@ -134,16 +147,70 @@ void measure(std::size_t n, std::uint64_t steps, const std::string& order) {
 int main(int argc, char** argv) {
   const std::size_t largest = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1000000;
   const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100;
-  const std::string orders = argc > 3 ? argv[3] : "placed,shuffled,morton,cells,resorted";
-  std::printf("| N | storage order | timed steps | ns per particle-step | resident bytes per particle | "
+  const std::string order_list = argc > 3 ? argv[3] : "placed,shuffled,morton,cells,resorted";
+  const int rounds = argc > 4 ? std::max(1, std::atoi(argv[4])) : 1;
+  std::vector<std::string> orders;
+  for (std::size_t at = 0; at <= order_list.size();) {
+    const std::size_t comma = std::min(order_list.find(',', at), order_list.size());
+    orders.push_back(order_list.substr(at, comma - at));
+    at = comma + 1;
+  }
+  for (const std::string& order : orders) {
+    if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells" && order != "resorted") {
+      std::fprintf(stderr,
+                   "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells, resorted\n",
+                   order.c_str());
+      return 2;
+    }
+  }
+  std::vector<std::size_t> sizes;
+  for (std::size_t n = 1000; n <= largest; n *= 10) sizes.push_back(n);
+  std::map<std::pair<std::size_t, std::string>, Row> best;
+  for (int round = 0; round < rounds; ++round) {
+    for (const std::size_t n : sizes) {
+      for (const std::string& order : orders) {
+        const Row row = measure(n, steps, order);
+        const auto key = std::make_pair(n, order);
+        const auto found = best.find(key);
+        if (found == best.end()) {
+          best.emplace(key, row);
+          continue;
+        }
+        Row& kept = found->second;
+        if (row.ns_per_particle_step < kept.ns_per_particle_step) {
+          const double first_bytes = kept.bytes_per_particle;
+          const double best_sort = kept.sort_ns_per_particle;
+          kept = row;
+          kept.bytes_per_particle = first_bytes;
+          kept.sort_ns_per_particle = best_sort;
+        }
+        if (row.sort_ns_per_particle >= 0.0 && row.sort_ns_per_particle < kept.sort_ns_per_particle) {
+          kept.sort_ns_per_particle = row.sort_ns_per_particle;
+        }
+      }
+    }
+  }
+  std::printf("| N | storage order | timed steps | ns per particle-step (best of %d) | resident bytes per particle | "
               "contacts per particle | candidate pairs per particle | list rebuilds | scene build [s] | "
-              "in-run sort and the step after [ns per particle] |\n");
+              "in-run sort and the step after [ns per particle] |\n",
+              rounds);
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-  for (std::size_t n = 1000; n <= largest; n *= 10) {
-    for (std::size_t at = 0; at <= orders.size();) {
-      const std::size_t comma = std::min(orders.find(',', at), orders.size());
-      measure(n, steps, orders.substr(at, comma - at));
-      at = comma + 1;
+  for (const std::size_t n : sizes) {
+    for (const std::string& order : orders) {
+      const Row& r = best.at(std::make_pair(n, order));
+      char sort_cost[32] = "-";
+      if (r.sort_ns_per_particle >= 0.0) std::snprintf(sort_cost, sizeof sort_cost, "%.0f", r.sort_ns_per_particle);
+      std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f | %s |\n", n, order.c_str(),
+                  static_cast<unsigned long long>(steps), r.ns_per_particle_step, r.bytes_per_particle,
+                  r.contacts_per_particle, r.pairs_per_particle, r.rebuilds, r.build_s, sort_cost);
+    }
+  }
+  if (sizes.size() > 1) {
+    for (const std::string& order : orders) {
+      const double small = best.at(std::make_pair(sizes.front(), order)).ns_per_particle_step;
+      const double large = best.at(std::make_pair(sizes.back(), order)).ns_per_particle_step;
+      std::printf("%s: N = %zu costs %.2fx N = %zu per particle-step\n", order.c_str(), sizes.back(), large / small,
+                  sizes.front());
     }
   }
   return 0;
