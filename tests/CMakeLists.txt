@@ -11,8 +11,19 @@ foreach(area core neighbour contact integrate fluid magnetic analysis io robustn
   if(sources)
     add_executable(test_${area} ${sources})
     target_link_libraries(test_${area} PRIVATE mrfluid_test_main mrfluid_warnings)
-    add_test(NAME ${area} COMMAND test_${area})
-    set_tests_properties(${area} PROPERTIES TIMEOUT 600)
+    # One ctest case per source file (`<area>/<file stem>`, e.g. hard_cases/strong_fields), so
+    # ctest -j spreads a folder's cases over the cores and each has its own 600 s limit (under the
+    # sanitizers the slowest file runs some 15-25x its Release time). A file whose filter selects
+    # no test case fails instead of passing with nothing run (test cases belong in the .cpp files:
+    # one in a header would be filtered out).
+    foreach(source ${sources})
+      get_filename_component(file ${source} NAME)
+      get_filename_component(stem ${source} NAME_WE)
+      string(REGEX REPLACE "^test_" "" stem ${stem})
+      add_test(NAME ${area}/${stem} COMMAND test_${area} --source-file=*/${area}/${file})
+      set_tests_properties(${area}/${stem} PROPERTIES TIMEOUT 600 LABELS ${area}
+        FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
+    endforeach()
   endif()
 endforeach()
 

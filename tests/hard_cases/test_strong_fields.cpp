@@ -6,10 +6,8 @@
 //  - Warning mode: at 0.5 T the run goes on for 0.1 ms with finite numbers and converged solves
 //    (overlaps bounded by the regularised kernel); at 1.0 T the overlap reaches a radius within
 //    microseconds and the contact law stops the run with its documented error, step and pair.
-//  - The stiffness the detector recommends (its impact estimate, iterated over 0.05 ms windows
-//    from Table 1's spring until it stays quiet at 0.8% or asks for < 10% more) with the
-//    estimator's dt holds the largest overlap (pairs and walls) below 1% of a diameter over 1 ms:
-//    0.5 T and 1.0 T with the linear law, 1.0 T with the saturating Frohlich-Kennelly law.
+//  - The stiffness the detector recommends holding overlaps below 1% of a diameter over 1 ms is
+//    tested in test_recommended_stiffness_*.cpp (recommended_stiffness.hpp).
 #include "hard_cases_support.hpp"
 
 #include <doctest/doctest.h>
@@ -123,117 +121,5 @@ TEST_CASE(
     CHECK(what.find("(particles ") != std::string::npos);
     CHECK(!warnings.empty());  // the detector warned first
     CHECK(all_finite(sim.particles()));
-  }
-}
-
-namespace {
-
-struct StiffRun {
-  double stiffness_N_m = 0.0;
-  double time_step_s = 0.0;
-  int calibration_windows = 0;
-  double worst_pair = 0.0, worst_wall = 0.0;
-  bool converged = true, finite = true;
-};
-
-/// Runs `duration` with the detector at `threshold` in warning mode, polling its report after
-/// every step; returns the largest impact stiffness it asked for (0: it stayed quiet) and updates
-/// the run's worst overlaps. Stops early (without failing) when a kernel stops the run.
-template <class Sim>
-double watch(Sim& sim, double duration_s, StiffRun& run) {
-  double asked = 0.0;
-  const auto steps = static_cast<std::uint64_t>(std::ceil(duration_s / sim.time_step_s()));
-  try {
-    for (std::uint64_t s = 0; s < steps; ++s) {
-      sim.step();
-      const auto& report = sim.forces().template get<kMagneticsIndex>().last_solve();
-      run.converged = run.converged && report.converged;
-      const auto o = largest_overlaps(sim.particles(), sim.domain());
-      run.worst_pair = std::max(run.worst_pair, o.pair);
-      run.worst_wall = std::max(run.worst_wall, o.wall);
-      asked = std::max(
-          asked,
-          sim.forces().template get<kDetectorIndex>().last_event().impact_stiffness_needed_N_m);
-    }
-  } catch (const SimulationError& e) {
-    MESSAGE("window stopped: " << std::string(e.what()));
-  }
-  run.finite = run.finite && all_finite(sim.particles());
-  return asked;
-}
-
-/// The detector's recommendation, iterated: start from Table 1's spring and dt, run 0.05 ms
-/// windows (the largest overlaps happen in the first microseconds, as spheres that start close
-/// snap together) with the detector at 0.8% of R_i + R_j (a margin of 20% below the 1% to be held),
-/// and take the largest impact stiffness it asks for, with the dt the Simulation's estimate
-/// allows for it, until a window stays quiet or asks for less than 10% more (near the threshold
-/// the residual closing speeds are small and it creeps up by a few per cent a window); then run
-/// 1 ms with the last stiffness.
-template <class Law>
-StiffRun recommended_stiffness_run(double polarization_T, Law law) {
-  StrongFieldConfig c;
-  c.polarization_T = polarization_T;
-  c.column_width_m = 3e-5;  // 33 spheres
-  c.overlap_threshold = 0.008;
-  c.check_every_steps = 1;
-  StiffRun run;
-  auto build = [&](double stiffness_N_m) {
-    c.stiffness_N_m = stiffness_N_m;
-    c.time_step_s = 1e-12;  // replaced below by the estimate's dt
-    auto sim = make_strong_field_scene(c, law, [](const Warning&) {});
-    sim.set_time_step(stiffness_N_m == kTableStiffness_N_m ? kTableTimeStep_s
-                                                           : sim.allowed_time_step_s());
-    return sim;
-  };
-  double k = kTableStiffness_N_m;
-  for (run.calibration_windows = 1; run.calibration_windows <= 8; ++run.calibration_windows) {
-    StiffRun window;
-    auto sim = build(k);
-    const double asked = watch(sim, 5e-5, window);
-    MESSAGE(polarization_T << " T window " << run.calibration_windows << ": k = " << k
-                           << " N/m, dt = " << sim.time_step_s() << " s, largest overlap "
-                           << window.worst_pair << ", detector asks " << asked << " N/m");
-    // Quiet, or asking for less than 10% more: the recommendation has converged.
-    if (asked < 1.1 * k) break;
-    k = asked;
-  }
-  auto sim = build(k);
-  run.stiffness_N_m = k;
-  run.time_step_s = sim.time_step_s();
-  watch(sim, 1e-3, run);
-  return run;
-}
-
-void check_stiff_run(const StiffRun& run, const std::string& name) {
-  MESSAGE(name << ": recommended k = " << run.stiffness_N_m << " N/m after "
-               << run.calibration_windows << " windows, dt = " << run.time_step_s
-               << " s; over 1 ms largest overlap " << 100 * run.worst_pair << "% (pairs), "
-               << 100 * run.worst_wall << "% (walls) of a diameter");
-  CHECK(run.calibration_windows <= 8);
-  CHECK(run.worst_pair < 0.01);
-  CHECK(run.worst_wall < 0.01);
-  CHECK(run.converged);
-  CHECK(run.finite);
-}
-
-}  // namespace
-
-TEST_CASE(
-    "strong fields: the recommended stiffness and the estimator's dt hold overlaps below 1% of d "
-    "for 1 ms") {
-  SUBCASE("0.5 T, linear law") {
-    const StiffRun run = recommended_stiffness_run(0.5, magnetic::LinearMagnetization{});
-    check_stiff_run(run, "0.5 T, linear");
-    // The "of order 300 N/m at 0.5 T".
-    CHECK(run.stiffness_N_m > 100.0);
-    CHECK(run.stiffness_N_m < 3000.0);
-  }
-  SUBCASE("1.0 T, linear law") {
-    check_stiff_run(recommended_stiffness_run(1.0, magnetic::LinearMagnetization{}),
-                    "1.0 T, linear");
-  }
-  SUBCASE("1.0 T, saturating law (Frohlich-Kennelly, Ms = 1.36e6 A/m)") {
-    check_stiff_run(recommended_stiffness_run(1.0, magnetic::FrohlichKennelly{}),
-                    "1.0 T, saturating");
   }
 }
