@@ -17,6 +17,12 @@
 //                               capped at one iteration, from the previous moments); items =
 //                               particles
 //   BM_Paper_FieldSources       the magnets' field and gradient at every particle; items = particles
+//   BM_Paper_FieldSourcesTabulated/<h [nm]>  the same from magnetic::TabulatedField sampled
+//                               every h over the centres' reach (z from half a radius above
+//                               the lower wall to half a radius below the upper); counters: the
+//                               largest error of H and of grad H over the particles against the
+//                               closed form, each relative to the largest magnitude, and the
+//                               table's size
 //   BM_Paper_NearFieldUpdate    one step of magnetic::NearFieldUpdate between solves (reach
 //                               [um], sweeps, far-field interval L): the near pairs' kernels, the
 //                               moment sweeps and the force changes, with L = 1 also the far field
@@ -28,6 +34,7 @@
 
 #include <mrfluid/magnetic/mutual_solve.hpp>
 #include <mrfluid/magnetic/near_field_update.hpp>
+#include <mrfluid/magnetic/tabulated_field.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -176,6 +183,33 @@ void BM_Paper_FieldSources(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(k.particles.size()));
 }
 BENCHMARK(BM_Paper_FieldSources)->Unit(benchmark::kMicrosecond);
+
+void BM_Paper_FieldSourcesTabulated(benchmark::State& state) {
+  auto& k = kernels();
+  const double spacing_m = static_cast<double>(state.range(0)) * 1e-9;
+  const double half_radius_m = 0.5 * k.particles.radius()[0];
+  const magnetic::TabulatedField table = magnetic::TabulatedField::sample(
+      k.magnets, Vec3(0, 0, half_radius_m), Vec3(1e-4, 1e-4, 1e-4 - half_radius_m), spacing_m);
+  double field_error = 0, field_scale = 0, gradient_error = 0, gradient_scale = 0;
+  for (const Vec3& x : k.particles.position()) {
+    const magnetic::FieldAndGradient exact = magnetic::field_and_gradient(k.magnets, x);
+    const magnetic::FieldAndGradient t = table.field_and_gradient(x);
+    field_error = std::max(field_error, (t.H_A_m - exact.H_A_m).norm());
+    field_scale = std::max(field_scale, exact.H_A_m.norm());
+    gradient_error = std::max(gradient_error, (t.grad_H_A_m2 - exact.grad_H_A_m2).norm());
+    gradient_scale = std::max(gradient_scale, exact.grad_H_A_m2.norm());
+  }
+  for (auto _ : state) {
+    for (Index i = 0; i < k.particles.size(); ++i) {
+      benchmark::DoNotOptimize(table.field_and_gradient(k.particles.position()[i]));
+    }
+  }
+  state.counters["H_error"] = field_error / field_scale;
+  state.counters["gradH_error"] = gradient_error / gradient_scale;
+  state.counters["table_KiB"] = static_cast<double>(table.memory_bytes()) / 1024.0;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(k.particles.size()));
+}
+BENCHMARK(BM_Paper_FieldSourcesTabulated)->Arg(10000)->Arg(5000)->Arg(2500)->Arg(1250)->Unit(benchmark::kMicrosecond);
 
 void BM_Paper_NearFieldUpdate(benchmark::State& state) {
   auto& k = kernels();

@@ -22,6 +22,8 @@
 //                   rebuilds; the peers rebuild on the plain half-skin rule)
 //   dipoles_cutoff  contacts_still + fixed induced point dipoles (no mutual solve), pairs within
 //                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
+//   dipoles_cutoff_tabulated   dipoles_cutoff with the magnets' field from a table
+//                   (magnetic::TabulatedField, 5 um nodes; its error is far below the cutoff's)
 //   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
 //                   every step: LAMMPS ewald/dipole or pppm/dipole with kspace_modify slab
 //   paper           the full paper scene as examples/paper_physics.hpp sets it up (mutual
@@ -52,6 +54,7 @@
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/minimum_image_sum.hpp>
 #include <mrfluid/magnetic/near_field_update.hpp>
+#include <mrfluid/magnetic/tabulated_field.hpp>
 
 #include <chrono>
 
@@ -138,6 +141,18 @@ magnetic::FixedInducedDipoles<magnetic::CuboidMagnets, magnetic::LinearMagnetiza
       magnetic::paper_magnets(kPolarization_T), magnetic::LinearMagnetization{}, std::move(sum)};
 }
 
+/// The same with the magnets' field tabulated every 5 um over the centres' reach (z within half
+/// a radius of the walls): largest errors 1.1e-5 of |H| and 7e-4 of |grad H| over the paper's
+/// particles (bench_paper_kernels BM_Paper_FieldSourcesTabulated/5000).
+template <class Sum>
+magnetic::FixedInducedDipoles<magnetic::TabulatedField, magnetic::LinearMagnetization, Sum> tabulated_fixed_dipoles(Sum sum) {
+  const double half_radius_m = 0.5 * Config::radius_m;
+  return magnetic::FixedInducedDipoles<magnetic::TabulatedField, magnetic::LinearMagnetization, Sum>{
+      magnetic::TabulatedField::sample(magnetic::paper_magnets(kPolarization_T), Vec3(0, 0, half_radius_m),
+                                       Vec3(Config::cell_m, Config::cell_m, Config::cell_m - half_radius_m), 5e-6),
+      magnetic::LinearMagnetization{}, std::move(sum)};
+}
+
 /// The paper scene with `c`'s defaults (`far`: with the far field of the moments' change), or
 /// with K = `interval` and the forces held between solves.
 double paper_scene(std::uint64_t steps, std::uint64_t seed, std::uint64_t interval = 0, bool far = true,
@@ -209,6 +224,10 @@ int main(int argc, char** argv) {
     if (mode == "dipoles_cutoff") {
       us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
                     fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
+    }
+    if (mode == "dipoles_cutoff_tabulated") {
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
+                    tabulated_fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
     }
     if (mode == "dipoles_slab") {
       us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,

@@ -26,6 +26,7 @@
 #include "mrfluid/magnetic/slab_ewald_pairs.hpp"
 #include "mrfluid/magnetic/slab_ewald_sum.hpp"
 #include "mrfluid/magnetic/slab_ewald_table.hpp"
+#include "mrfluid/magnetic/tabulated_field.hpp"
 #include "mrfluid/magnetic/tensor_gradient.hpp"
 #include "mrfluid/magnetic/volume_averaged_dipole.hpp"
 #include "mrfluid/magnetic/wall_image_sum.hpp"
