@@ -9,8 +9,9 @@
 
 using namespace hard_cases;
 
-TEST_CASE("strong fields, 0.5 T, linear law: the recommended stiffness and the estimator's dt hold "
-          "overlaps below 1% of d for 1 ms") {
+TEST_CASE(
+    "strong fields, 0.5 T, linear law: the recommended stiffness and the estimator's dt hold "
+    "overlaps below 1% of d for 1 ms") {
   const StiffRun run = recommended_stiffness_run(0.5, magnetic::LinearMagnetization{});
   check_stiff_run(run, "0.5 T, linear");
   // The "of order 300 N/m at 0.5 T".

@@ -9,8 +9,8 @@
 
 using namespace hard_cases;
 
-TEST_CASE("strong fields, 1.0 T, linear law: the recommended stiffness and the estimator's dt hold "
-          "overlaps below 1% of d for 1 ms") {
-  check_stiff_run(recommended_stiffness_run(1.0, magnetic::LinearMagnetization{}),
-                  "1.0 T, linear");
+TEST_CASE(
+    "strong fields, 1.0 T, linear law: the recommended stiffness and the estimator's dt hold "
+    "overlaps below 1% of d for 1 ms") {
+  check_stiff_run(recommended_stiffness_run(1.0, magnetic::LinearMagnetization{}), "1.0 T, linear");
 }

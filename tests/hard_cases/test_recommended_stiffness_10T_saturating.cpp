@@ -9,8 +9,9 @@
 
 using namespace hard_cases;
 
-TEST_CASE("strong fields, 1.0 T, saturating law (Frohlich-Kennelly, Ms = 1.36e6 A/m): the "
-          "recommended stiffness and the estimator's dt hold overlaps below 1% of d for 1 ms") {
+TEST_CASE(
+    "strong fields, 1.0 T, saturating law (Frohlich-Kennelly, Ms = 1.36e6 A/m): the "
+    "recommended stiffness and the estimator's dt hold overlaps below 1% of d for 1 ms") {
   check_stiff_run(recommended_stiffness_run(1.0, magnetic::FrohlichKennelly{}),
                   "1.0 T, saturating");
 }

@@ -4,11 +4,11 @@
 // fixed induced dipoles in the tabulated field against the same dipoles in the closed form; bad
 // input and points outside the grid.
 #include <doctest/doctest.h>
-#include "approx.hpp"
-#include "dipole_test_support.hpp"
 #include <mrfluid/magnetic/cuboid_magnet.hpp>
 #include <mrfluid/magnetic/fixed_induced_dipoles.hpp>
 #include <mrfluid/magnetic/tabulated_field.hpp>
+#include "approx.hpp"
+#include "dipole_test_support.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -83,7 +83,8 @@ const Vec3 kReachHi(1e-4, 1e-4, 97.5e-6);
 
 }  // namespace
 
-TEST_CASE("a field cubic along each axis is reproduced to round-off, edge cells and nodes included") {
+TEST_CASE(
+    "a field cubic along each axis is reproduced to round-off, edge cells and nodes included") {
   const CubicPerAxisField exact;
   const TabulatedField table = TabulatedField::sample(exact, kCellLo, kCellHi, 2.5e-5);  // 5 nodes
   CHECK(table.grid().nodes == std::array<std::size_t, 3>{5, 5, 5});
@@ -91,9 +92,10 @@ TEST_CASE("a field cubic along each axis is reproduced to round-off, edge cells 
   points.push_back(kCellLo);
   points.push_back(kCellHi);
   points.push_back(Vec3(2.5e-5, 5e-5, 7.5e-5));  // a node
-  points.push_back(Vec3(1e-6, 99e-6, 50e-6));     // first and last cells
+  points.push_back(Vec3(1e-6, 99e-6, 50e-6));    // first and last cells
   const Errors e = errors_of(table, exact, points);
-  MESSAGE("cubic per axis, 5 nodes per axis: largest error " << e.field << " (H), " << e.gradient << " (grad H)");
+  MESSAGE("cubic per axis, 5 nodes per axis: largest error " << e.field << " (H), " << e.gradient
+                                                             << " (grad H)");
   CHECK(e.field < 1e-13);
   CHECK(e.gradient < 1e-12);
   // The smallest grid, four nodes per axis, is one cubic: still exact.
@@ -108,22 +110,24 @@ TEST_CASE("the paper's magnets over the paper's cell: error O(h^4) in H, O(h^3) 
   const CuboidMagnets magnets = paper_magnets(0.3);
   // Particle centres sit at least a radius (5 um) from the walls at z = 0 and 0.1 mm, the
   // magnets' faces: the field is smooth there, with its largest gradients.
-  const std::vector<Vec3> points = random_points(Vec3(0, 0, 5e-6), Vec3(1e-4, 1e-4, 95e-6), 2000, 11);
+  const std::vector<Vec3> points =
+      random_points(Vec3(0, 0, 5e-6), Vec3(1e-4, 1e-4, 95e-6), 2000, 11);
   std::vector<Errors> errors;
   const double spacings[] = {1e-5, 5e-6, 2.5e-6};
   for (double h : spacings) {
     const TabulatedField table = TabulatedField::sample(magnets, kReachLo, kReachHi, h);
     errors.push_back(errors_of(table, magnets, points));
-    MESSAGE("h = " << h * 1e6 << " um (" << table.grid().node_count() << " nodes, " << table.memory_bytes() / 1024
-                   << " KiB): largest error " << errors.back().field << " (H), " << errors.back().gradient
-                   << " (grad H), of the largest magnitude");
+    MESSAGE("h = " << h * 1e6 << " um (" << table.grid().node_count() << " nodes, "
+                   << table.memory_bytes() / 1024 << " KiB): largest error " << errors.back().field
+                   << " (H), " << errors.back().gradient << " (grad H), of the largest magnitude");
   }
   for (std::size_t n = 1; n < errors.size(); ++n) {
     const double field_order = std::log2(errors[n - 1].field / errors[n].field);
     const double gradient_order = std::log2(errors[n - 1].gradient / errors[n].gradient);
     MESSAGE("observed order from h = " << spacings[n - 1] * 1e6 << " to " << spacings[n] * 1e6
-                                       << " um: " << field_order << " (H), " << gradient_order << " (grad H)");
-    CHECK(field_order > 3.5);  // 4 expected
+                                       << " um: " << field_order << " (H), " << gradient_order
+                                       << " (grad H)");
+    CHECK(field_order > 3.5);     // 4 expected
     CHECK(gradient_order > 2.5);  // 3 expected
   }
   // At 2.5 um (41 x 41 x 39 nodes, 1.5 MiB) the closed form's own round-off is not reached yet, so the
@@ -141,14 +145,16 @@ TEST_CASE("H is continuous across a cell face; grad H's jump there shrinks as h^
     const double eps = 1e-9 * h;
     for (const Vec3& p : random_points(Vec3(0, 0, 5e-6), Vec3(1e-4, 1e-4, 95e-6), 50, 3)) {
       const Vec3 below(face - eps, p[1], p[2]), above(face + eps, p[1], p[2]);
-      const FieldAndGradient a = table.field_and_gradient(below), b = table.field_and_gradient(above);
+      const FieldAndGradient a = table.field_and_gradient(below),
+                             b = table.field_and_gradient(above);
       CHECK((a.H_A_m - b.H_A_m).norm() <= 1e-7 * a.H_A_m.norm());  // the slope times 2 eps
-      largest_jump[n] = std::max(largest_jump[n], (a.grad_H_A_m2 - b.grad_H_A_m2).norm() / magnets.grad_H(below).norm());
+      largest_jump[n] = std::max(
+          largest_jump[n], (a.grad_H_A_m2 - b.grad_H_A_m2).norm() / magnets.grad_H(below).norm());
     }
     ++n;
   }
-  MESSAGE("largest jump of grad H across x = 30 um / |grad H|: " << largest_jump[0] << " (h = 10 um), "
-                                                                << largest_jump[1] << " (h = 5 um)");
+  MESSAGE("largest jump of grad H across x = 30 um / |grad H|: "
+          << largest_jump[0] << " (h = 10 um), " << largest_jump[1] << " (h = 5 um)");
   CHECK(largest_jump[1] > 0.0);  // not C1: the jump is there, and small
   CHECK(largest_jump[0] / largest_jump[1] > std::pow(2.0, 2.5));  // 2^3 expected
 }
@@ -158,9 +164,11 @@ TEST_CASE("fixed induced dipoles in the tabulated field: the closed form's momen
   const CuboidMagnets magnets = paper_magnets(0.3);
   const Domain cell{kCellLo, kCellHi, {true, true, false}};
   Particles p;
-  for (const Vec3& x : random_points(Vec3(5e-6, 5e-6, 5e-6), Vec3(95e-6, 95e-6, 95e-6), 40, 5)) add(p, x);
+  for (const Vec3& x : random_points(Vec3(5e-6, 5e-6, 5e-6), Vec3(95e-6, 95e-6, 95e-6), 40, 5))
+    add(p, x);
   FixedInducedDipoles<CuboidMagnets> closed{magnets};
-  FixedInducedDipoles<TabulatedField> tabulated{TabulatedField::sample(magnets, kReachLo, kReachHi, 2.5e-6)};
+  FixedInducedDipoles<TabulatedField> tabulated{
+      TabulatedField::sample(magnets, kReachLo, kReachHi, 2.5e-6)};
   const Evaluation a = evaluate(closed, p, cell), b = evaluate(tabulated, p, cell);
   double moment_error = 0, moment_scale = 0, force_error = 0, force_scale = 0;
   for (Index i = 0; i < p.size(); ++i) {
@@ -169,8 +177,9 @@ TEST_CASE("fixed induced dipoles in the tabulated field: the closed form's momen
     force_error = std::max(force_error, (a.force[i] - b.force[i]).norm());
     force_scale = std::max(force_scale, a.force[i].norm());
   }
-  MESSAGE("40 spheres, h = 2.5 um: largest moment error " << moment_error / moment_scale << ", force error "
-                                                          << force_error / force_scale << " of the largest");
+  MESSAGE("40 spheres, h = 2.5 um: largest moment error "
+          << moment_error / moment_scale << ", force error " << force_error / force_scale
+          << " of the largest");
   // The moments carry H's error, the forces grad H's (the pair forces are of those moments).
   CHECK(moment_error <= 1e-6 * moment_scale);
   CHECK(force_error <= 1e-4 * force_scale);
@@ -194,33 +203,42 @@ TEST_CASE("TabulatedField: bad grids, bad maps and points outside the grid name 
 
   FieldGrid few = grid;
   few.nodes[1] = 3;
-  CHECK(message_of([&] { return TabulatedField(few, std::vector<Vec3>(few.node_count())); })
-            .find("FieldGrid nodes[1] = 3 is invalid: expected at least 4") != std::string::npos);
+  CHECK(message_of([&] {
+          return TabulatedField(few, std::vector<Vec3>(few.node_count()));
+        }).find("FieldGrid nodes[1] = 3 is invalid: expected at least 4") != std::string::npos);
   FieldGrid flat = grid;
   flat.spacing_m[2] = 0.0;
-  CHECK(message_of([&] { return TabulatedField(flat, ok); }).find("FieldGrid spacing_m[2] [m] = 0") !=
-        std::string::npos);
-  CHECK(message_of([&] { return TabulatedField(grid, std::vector<Vec3>(7)); })
-            .find("TabulatedField field_A_m size = 7 is invalid: expected the grid's node count 120") !=
-        std::string::npos);
+  CHECK(message_of([&] {
+          return TabulatedField(flat, ok);
+        }).find("FieldGrid spacing_m[2] [m] = 0") != std::string::npos);
+  CHECK(
+      message_of([&] {
+        return TabulatedField(grid, std::vector<Vec3>(7));
+      }).find("TabulatedField field_A_m size = 7 is invalid: expected the grid's node count 120") !=
+      std::string::npos);
   std::vector<Vec3> with_nan = ok;
   with_nan[17].y() = std::numeric_limits<double>::quiet_NaN();
-  CHECK(message_of([&] { return TabulatedField(grid, with_nan); }).find("TabulatedField field_A_m[17] [A/m]") !=
-        std::string::npos);
+  CHECK(message_of([&] {
+          return TabulatedField(grid, with_nan);
+        }).find("TabulatedField field_A_m[17] [A/m]") != std::string::npos);
 
   const UniformField uniform(Vec3(0, 0, 1e5));
-  CHECK(message_of([&] { return TabulatedField::sample(uniform, kCellLo, kCellHi, -1e-6); })
-            .find("TabulatedField::sample spacing_m [m] = -1e-06") != std::string::npos);
-  CHECK(message_of([&] { return TabulatedField::sample(uniform, kCellHi, kCellLo, 1e-5); })
-            .find("TabulatedField::sample hi_m[0] [m] = 0 is invalid: expected > lo_m[0] = 0.0001") !=
+  CHECK(message_of([&] {
+          return TabulatedField::sample(uniform, kCellLo, kCellHi, -1e-6);
+        }).find("TabulatedField::sample spacing_m [m] = -1e-06") != std::string::npos);
+  CHECK(message_of([&] {
+          return TabulatedField::sample(uniform, kCellHi, kCellLo, 1e-5);
+        }).find("TabulatedField::sample hi_m[0] [m] = 0 is invalid: expected > lo_m[0] = 0.0001") !=
         std::string::npos);
 
   const TabulatedField table = TabulatedField::sample(uniform, kCellLo, kCellHi, 1e-5);
   CHECK((table.H(Vec3(5e-5, 5e-5, 5e-5)) - Vec3(0, 0, 1e5)).norm() <= 1e-10);  // uniform: exact
   const std::string outside = message_of([&] { return table.H(Vec3(5e-5, 1.2e-4, 5e-5)); });
-  CHECK(outside.find("TabulatedField point x [m] = (5e-05, 0.00012, 5e-05) is invalid") != std::string::npos);
+  CHECK(outside.find("TabulatedField point x [m] = (5e-05, 0.00012, 5e-05) is invalid") !=
+        std::string::npos);
   CHECK(outside.find("[0, 0.0001] x [0, 0.0001] x [0, 0.0001] m") != std::string::npos);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK(message_of([&] { return table.grad_H(Vec3(nan, 0, 0)); }).find("TabulatedField point x [m] = (nan") !=
-        std::string::npos);
+  CHECK(message_of([&] {
+          return table.grad_H(Vec3(nan, 0, 0));
+        }).find("TabulatedField point x [m] = (nan") != std::string::npos);
 }

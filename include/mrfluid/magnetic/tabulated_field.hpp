@@ -43,13 +43,15 @@ namespace mrfluid::magnetic {
 
 /// A uniform grid of nodes: node (i, j, k) at first_node_m + (i h_x, j h_y, k h_z).
 struct FieldGrid {
-  Vec3 first_node_m = Vec3::Zero();                ///< the node (0, 0, 0) [m], finite
-  Vec3 spacing_m = Vec3::Ones();                   ///< h per axis [m], > 0
-  std::array<std::size_t, 3> nodes = {4, 4, 4};    ///< nodes per axis, >= 4 (one cubic)
+  Vec3 first_node_m = Vec3::Zero();              ///< the node (0, 0, 0) [m], finite
+  Vec3 spacing_m = Vec3::Ones();                 ///< h per axis [m], > 0
+  std::array<std::size_t, 3> nodes = {4, 4, 4};  ///< nodes per axis, >= 4 (one cubic)
 
   [[nodiscard]] std::size_t node_count() const noexcept { return nodes[0] * nodes[1] * nodes[2]; }
   /// The nodes along axis 0, 1 or 2.
-  [[nodiscard]] std::size_t nodes_along(int axis) const noexcept { return nodes[static_cast<std::size_t>(axis)]; }
+  [[nodiscard]] std::size_t nodes_along(int axis) const noexcept {
+    return nodes[static_cast<std::size_t>(axis)];
+  }
   /// The last node [m].
   [[nodiscard]] Vec3 last_node_m() const noexcept {
     Vec3 last = first_node_m;
@@ -58,7 +60,8 @@ struct FieldGrid {
   }
   /// The position of node (i, j, k) [m].
   [[nodiscard]] Vec3 node_m(std::size_t i, std::size_t j, std::size_t k) const noexcept {
-    return first_node_m + Vec3(spacing_m[0] * static_cast<double>(i), spacing_m[1] * static_cast<double>(j),
+    return first_node_m + Vec3(spacing_m[0] * static_cast<double>(i),
+                               spacing_m[1] * static_cast<double>(j),
                                spacing_m[2] * static_cast<double>(k));
   }
   /// The storage index of node (i, j, k): z fastest.
@@ -71,7 +74,8 @@ class TabulatedField {
  public:
   /// A field map: `field_A_m` [A/m] holds H at every node of `grid`, in FieldGrid::index order
   /// (z fastest). Throws InvalidArgument naming the offending member or node.
-  TabulatedField(const FieldGrid& grid, std::vector<Vec3> field_A_m) : grid_(grid), field_(std::move(field_A_m)) {
+  TabulatedField(const FieldGrid& grid, std::vector<Vec3> field_A_m)
+      : grid_(grid), field_(std::move(field_A_m)) {
     require_finite_vector("FieldGrid first_node_m [m]", grid.first_node_m);
     for (int k = 0; k < 3; ++k) {
       const std::string axis = std::to_string(k);
@@ -88,7 +92,8 @@ class TabulatedField {
     }
     for (std::size_t n = 0; n < field_.size(); ++n) {
       if (!field_[n].allFinite()) {
-        require_finite_vector("TabulatedField field_A_m[" + std::to_string(n) + "] [A/m]", field_[n]);
+        require_finite_vector("TabulatedField field_A_m[" + std::to_string(n) + "] [A/m]",
+                              field_[n]);
       }
     }
   }
@@ -98,7 +103,8 @@ class TabulatedField {
   /// evenly from lo to hi. The grid must cover every point the field is asked at (the wrapped
   /// positions: the domain's box).
   template <FieldSource S>
-  [[nodiscard]] static TabulatedField sample(const S& source, const Vec3& lo_m, const Vec3& hi_m, double spacing_m) {
+  [[nodiscard]] static TabulatedField sample(const S& source, const Vec3& lo_m, const Vec3& hi_m,
+                                             double spacing_m) {
     require_finite_vector("TabulatedField::sample lo_m [m]", lo_m);
     require_finite_vector("TabulatedField::sample hi_m [m]", hi_m);
     require_positive("TabulatedField::sample spacing_m [m]", spacing_m);
@@ -107,22 +113,26 @@ class TabulatedField {
     for (int k = 0; k < 3; ++k) {
       const double extent = hi_m[k] - lo_m[k];
       if (!(extent > 0.0)) {
-        throw InvalidArgument("TabulatedField::sample hi_m[" + std::to_string(k) + "] [m]",
-                              mrfluid::detail::format_value(hi_m[k]), "> lo_m[" + std::to_string(k) + "] = " +
-                                                                 mrfluid::detail::format_value(lo_m[k]));
+        throw InvalidArgument(
+            "TabulatedField::sample hi_m[" + std::to_string(k) + "] [m]",
+            mrfluid::detail::format_value(hi_m[k]),
+            "> lo_m[" + std::to_string(k) + "] = " + mrfluid::detail::format_value(lo_m[k]));
       }
       const double cells = std::ceil(extent / spacing_m);
       if (!(cells < 1e6)) {
-        throw InvalidArgument("TabulatedField::sample spacing_m [m]", mrfluid::detail::format_value(spacing_m),
-                              "at least 1e-6 of the extent " + mrfluid::detail::format_value(extent) + " m per axis");
+        throw InvalidArgument(
+            "TabulatedField::sample spacing_m [m]", mrfluid::detail::format_value(spacing_m),
+            "at least 1e-6 of the extent " + mrfluid::detail::format_value(extent) + " m per axis");
       }
-      grid.nodes[static_cast<std::size_t>(k)] = std::max<std::size_t>(4, static_cast<std::size_t>(cells) + 1);
+      grid.nodes[static_cast<std::size_t>(k)] =
+          std::max<std::size_t>(4, static_cast<std::size_t>(cells) + 1);
       grid.spacing_m[k] = extent / static_cast<double>(grid.nodes_along(k) - 1);
     }
     std::vector<Vec3> field(grid.node_count());
     for (std::size_t i = 0; i < grid.nodes[0]; ++i) {
       for (std::size_t j = 0; j < grid.nodes[1]; ++j) {
-        for (std::size_t k = 0; k < grid.nodes[2]; ++k) field[grid.index(i, j, k)] = source.H(grid.node_m(i, j, k));
+        for (std::size_t k = 0; k < grid.nodes[2]; ++k)
+          field[grid.index(i, j, k)] = source.H(grid.node_m(i, j, k));
       }
     }
     return TabulatedField(grid, std::move(field));
@@ -136,7 +146,9 @@ class TabulatedField {
 
   [[nodiscard]] Vec3 H(const Vec3& x) const { return evaluate<false>(x).H_A_m; }
   [[nodiscard]] Mat3 grad_H(const Vec3& x) const { return evaluate<true>(x).grad_H_A_m2; }
-  [[nodiscard]] FieldAndGradient field_and_gradient(const Vec3& x) const { return evaluate<true>(x); }
+  [[nodiscard]] FieldAndGradient field_and_gradient(const Vec3& x) const {
+    return evaluate<true>(x);
+  }
 
  private:
   /// One axis: the stencil's first node and the four weights (and their derivatives d/dx).
@@ -179,8 +191,9 @@ class TabulatedField {
     double h[3] = {0, 0, 0}, dh_dx[3] = {0, 0, 0}, dh_dy[3] = {0, 0, 0}, dh_dz[3] = {0, 0, 0};
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b < 4; ++b) {
-        const double* column = nodes + 3 * grid_.index(sx.first + static_cast<std::size_t>(a),
-                                                       sy.first + static_cast<std::size_t>(b), sz.first);
+        const double* column =
+            nodes + 3 * grid_.index(sx.first + static_cast<std::size_t>(a),
+                                    sy.first + static_cast<std::size_t>(b), sz.first);
         double along[3] = {0, 0, 0}, along_slope[3] = {0, 0, 0};
         for (int c = 0; c < 4; ++c) {
           for (int q = 0; q < 3; ++q) {
@@ -204,7 +217,7 @@ class TabulatedField {
     out.H_A_m = Vec3(h[0], h[1], h[2]);
     if constexpr (with_gradient) {
       out.grad_H_A_m2 << dh_dx[0], dh_dy[0], dh_dz[0],  // G(i, j) = dH_i / dx_j
-          dh_dx[1], dh_dy[1], dh_dz[1],                  //
+          dh_dx[1], dh_dy[1], dh_dz[1],                 //
           dh_dx[2], dh_dy[2], dh_dz[2];
     }
     return out;
@@ -216,9 +229,9 @@ class TabulatedField {
     extent.precision(9);
     point << '(' << x[0] << ", " << x[1] << ", " << x[2] << ')';
     const Vec3 last = grid_.last_node_m();
-    extent << "a point of the grid [" << grid_.first_node_m[0] << ", " << last[0] << "] x [" << grid_.first_node_m[1]
-           << ", " << last[1] << "] x [" << grid_.first_node_m[2] << ", " << last[2]
-           << "] m (no extrapolation: sample a grid that covers the domain)";
+    extent << "a point of the grid [" << grid_.first_node_m[0] << ", " << last[0] << "] x ["
+           << grid_.first_node_m[1] << ", " << last[1] << "] x [" << grid_.first_node_m[2] << ", "
+           << last[2] << "] m (no extrapolation: sample a grid that covers the domain)";
     throw InvalidArgument("TabulatedField point x [m]", point.str(), extent.str());
   }
 
