@@ -22,6 +22,8 @@
 //                   rebuilds; the peers rebuild on the plain half-skin rule)
 //   dipoles_cutoff  contacts_still + fixed induced point dipoles (no mutual solve), pairs within
 //                   3 diameters (minimum image), every step: LAMMPS lj/cut/dipole/cut with fix nve
+//   dipoles_cutoff_scanned   dipoles_cutoff without MinimumImageSum's candidate list (every
+//                   pair scanned in the force pass, as before 2026-12-21; the same results)
 //   dipoles_cutoff_tabulated   dipoles_cutoff with the magnets' field from a table
 //                   (magnetic::TabulatedField, 5 um nodes; its error is far below the cutoff's)
 //   dipoles_slab    the same dipoles summed over every lateral image (SlabEwaldSum, table L/64),
@@ -224,6 +226,11 @@ int main(int argc, char** argv) {
     if (mode == "dipoles_cutoff") {
       us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
                     fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{{.cutoff_m = 3 * 2 * Config::radius_m}}));
+    }
+    if (mode == "dipoles_cutoff_scanned") {
+      us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,
+                    fixed_dipoles(magnetic::MinimumImageSum<magnetic::PointDipole>{
+                        {.cutoff_m = 3 * 2 * Config::radius_m, .candidate_list = false}}));
     }
     if (mode == "dipoles_cutoff_tabulated") {
       us = contacts(steps, seed, true, fluid::StillFluid{}, Vec3::Zero(), none,

@@ -96,6 +96,7 @@ for ((round = 0; round < rounds; round++)); do
   warmup=$((steps / 10))
   if have lmp; then
     measure ours:dipoles_cutoff ours_us dipoles_cutoff
+    measure ours:dipoles_cutoff_tabulated ours_us dipoles_cutoff_tabulated
     measure ours:dipoles_slab ours_us dipoles_slab
     measure lammps:cut lammps_dipoles none 0 0 0 0 cut
     measure lammps:ewald_coarse lammps_dipoles ewald 3e-5 8e4 6 18 ewald_coarse
@@ -124,6 +125,8 @@ for shear in 0 1; do
 done
 if have lmp; then
   row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "${best[lammps:cut]}" dipoles_cutoff "${best[ours:dipoles_cutoff]}" "$(error_of cut)"
+  row dipoles "LAMMPS lj/cut/dipole/cut 3 d" "${best[lammps:cut]}" dipoles_cutoff_tabulated \
+    "${best[ours:dipoles_cutoff_tabulated]}" "$(error_of cut)"
   row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 6x6x18" "${best[lammps:ewald_coarse]}" dipoles_slab \
     "${best[ours:dipoles_slab]}" "$(error_of ewald_coarse)"
   row dipoles "LAMMPS ewald/dipole slab, rc 3 d, k 8x8x24" "${best[lammps:ewald_fine]}" dipoles_slab \
