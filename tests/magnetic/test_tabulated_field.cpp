@@ -231,6 +231,10 @@ TEST_CASE("TabulatedField: bad grids, bad maps and points outside the grid name 
         }).find("TabulatedField::sample hi_m[0] [m] = 0 is invalid: expected > lo_m[0] = 0.0001") !=
         std::string::npos);
 
+  CHECK(
+      message_of([&] { return TabulatedField::sample(uniform, kCellLo, kCellHi, 1e-7); })
+          .find("TabulatedField::sample spacing_m [m] = 1e-07 is invalid: expected a spacing that "
+                "gives at most 1e8 nodes") != std::string::npos);
   const TabulatedField table = TabulatedField::sample(uniform, kCellLo, kCellHi, 1e-5);
   CHECK((table.H(Vec3(5e-5, 5e-5, 5e-5)) - Vec3(0, 0, 1e5)).norm() <= 1e-10);  // uniform: exact
   const std::string outside = message_of([&] { return table.H(Vec3(5e-5, 1.2e-4, 5e-5)); });

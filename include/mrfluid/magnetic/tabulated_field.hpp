@@ -23,7 +23,8 @@
 ///   non-finite one) is an InvalidArgument that names the point and the grid's extent.
 /// - A map of H outside matter: B = mu0 H (flux_density's default).
 ///
-/// Memory: 24 bytes per node (H as three doubles). Units: positions and spacing [m], H [A/m],
+/// Memory: 24 bytes per node (H as three doubles); `sample` refuses a spacing that would give more
+/// than 1e8 nodes. Units: positions and spacing [m], H [A/m],
 /// grad H [A/m^2].
 
 #include "mrfluid/core/error.hpp"
@@ -110,6 +111,7 @@ class TabulatedField {
     require_positive("TabulatedField::sample spacing_m [m]", spacing_m);
     FieldGrid grid;
     grid.first_node_m = lo_m;
+    double total_nodes = 1.0;
     for (int k = 0; k < 3; ++k) {
       const double extent = hi_m[k] - lo_m[k];
       if (!(extent > 0.0)) {
@@ -119,10 +121,11 @@ class TabulatedField {
             "> lo_m[" + std::to_string(k) + "] = " + mrfluid::detail::format_value(lo_m[k]));
       }
       const double cells = std::ceil(extent / spacing_m);
-      if (!(cells < 1e6)) {
-        throw InvalidArgument(
-            "TabulatedField::sample spacing_m [m]", mrfluid::detail::format_value(spacing_m),
-            "at least 1e-6 of the extent " + mrfluid::detail::format_value(extent) + " m per axis");
+      total_nodes *= std::max(4.0, cells + 1.0);
+      if (!(total_nodes <= kMaxSampledNodes)) {
+        throw InvalidArgument("TabulatedField::sample spacing_m [m]",
+                              mrfluid::detail::format_value(spacing_m),
+                              "a spacing that gives at most 1e8 nodes (2.4 GB) over [lo_m, hi_m]");
       }
       grid.nodes[static_cast<std::size_t>(k)] =
           std::max<std::size_t>(4, static_cast<std::size_t>(cells) + 1);
@@ -234,6 +237,8 @@ class TabulatedField {
            << last[2] << "] m (no extrapolation: sample a grid that covers the domain)";
     throw InvalidArgument("TabulatedField point x [m]", point.str(), extent.str());
   }
+
+  static constexpr double kMaxSampledNodes = 1e8;  ///< sample's limit: 2.4 GB of H
 
   FieldGrid grid_;
   std::vector<Vec3> field_;
