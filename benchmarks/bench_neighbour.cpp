@@ -5,15 +5,20 @@
 //   build:  one update() from scratch (VerletList: invalidate() first); items = particles
 //   check:  VerletList update() that finds no particle moved beyond skin/2; items = particles
 //   visit:  every listed pair, minimum-image distance, counted if within range; items = pairs
+//   pair store rebuild: PairStore<LinearSpringDashpot>::rebuild from the Verlet list (orient,
+//           sort by id pair, carry the contact histories); items = pairs. O(pairs) and no
+//           allocation after the first (integrate/pair_store.hpp), so flat items/s in N.
 //
 // Range: surface gaps below 1 um (0.2 R); the Verlet skin is 1 um (0.2 R).
 #include <benchmark/benchmark.h>
 
+#include <mrfluid/contact/linear_spring_dashpot.hpp>
 #include <mrfluid/core/constants.hpp>
 #include <mrfluid/core/domain.hpp>
 #include <mrfluid/core/particles.hpp>
 #include <mrfluid/neighbour/all_pairs.hpp>
 #include <mrfluid/neighbour/cell_list.hpp>
+#include <mrfluid/integrate/pair_store.hpp>
 #include <mrfluid/neighbour/verlet_list.hpp>
 
 #include <cmath>
@@ -144,6 +149,20 @@ void BM_VerletList_Check(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(verlet.update(s.particles, s.domain, gap_m));
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
 }
+void BM_PairStore_Rebuild(benchmark::State& state) {
+  const Scene& s = scene(static_cast<std::size_t>(state.range(0)));
+  mrfluid::neighbour::VerletList<> verlet(skin_m);
+  verlet.update(s.particles, s.domain, gap_m);
+  mrfluid::PairStore<mrfluid::contact::LinearSpringDashpot> store;
+  store.rebuild(verlet.pairs(), s.particles);  // the first one sizes the arrays
+  for (auto _ : state) {
+    store.rebuild(verlet.pairs(), s.particles);
+    benchmark::DoNotOptimize(store.records().data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(store.size()));
+  state.counters["pairs"] = static_cast<double>(store.size());
+}
 void BM_AllPairs_Build(benchmark::State& state) { build(state, mrfluid::neighbour::AllPairs{}); }
 void BM_AllPairs_Visit(benchmark::State& state) { visit(state, mrfluid::neighbour::AllPairs{}); }
 
@@ -154,5 +173,6 @@ BENCHMARK(BM_CellList_Visit)->RangeMultiplier(10)->Range(100, 100000)->Unit(benc
 BENCHMARK(BM_VerletList_Build)->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 BENCHMARK(BM_VerletList_Check)->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 BENCHMARK(BM_VerletList_Visit)->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);
+BENCHMARK(BM_PairStore_Rebuild)->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 BENCHMARK(BM_AllPairs_Build)->RangeMultiplier(10)->Range(100, 10000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 BENCHMARK(BM_AllPairs_Visit)->RangeMultiplier(10)->Range(100, 10000)->Unit(benchmark::kMicrosecond)->MinTime(0.2);

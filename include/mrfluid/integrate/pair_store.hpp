@@ -5,13 +5,25 @@
 /// neighbour search rebuilds, the new list is sorted and merged with the old one in one linear
 /// pass, so states survive rebuilds, reordering and periodic wraps, and no per-contact lookup
 /// ever happens.
+///
+/// A rebuild costs O(pairs) and, once the list has reached its size (twice: the arrays
+/// alternate), allocates nothing: the ids are dense in practice (0..N-1), so the new list is
+/// sorted by a counting sort on id_i (a few partners per id, put in order by id_j in place)
+/// rather than a comparison sort, and it is written into spare arrays kept from the rebuild
+/// before, which are then swapped in. (At 1e6 particles, fresh arrays took their page faults at
+/// every rebuild: the contact step ran 16-23% slower; docs/performance.md, "Scale".) Ids spread
+/// over more than 2N + 1024 values fall back to std::sort; the order is the same.
 
 #include "mrfluid/core/concepts.hpp"
 #include "mrfluid/neighbour/search.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <tuple>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace mrfluid {
@@ -42,6 +54,63 @@ template <HasPairState P>
 struct pair_state_vector<P> {
   using type = std::vector<typename P::pair_state_type>;
 };
+
+/// The order of the pair store: by id_i, then by id_j.
+inline bool pair_ids_less(const PairRecord& a, const PairRecord& b) noexcept {
+  return a.id_i < b.id_i || (a.id_i == b.id_i && a.id_j < b.id_j);
+}
+
+/// The record of candidate c, oriented so that id_i < id_j; its states may carry over.
+inline PairRecord oriented_record(const neighbour::Pair& c, std::span<const ParticleId> id) noexcept {
+  Index i = c.i;
+  Index j = c.j;
+  if (id[i] > id[j]) std::swap(i, j);
+  return PairRecord{i, j, id[i], id[j], Vec3::Zero(), 1};
+}
+
+/// Writes the candidates (each pair once) into `records`, oriented and sorted by pair_ids_less,
+/// reusing its capacity and that of `run_start` (scratch). Where the ids are non-negative and
+/// span at most 2N + 1024 values (always, for ids that Particles hands out), a counting sort:
+/// the pairs are counted by id_i, placed in their id_i's run in one pass, and each run (a
+/// particle's few partners) is sorted by id_j in place, so O(pairs + ids). Otherwise std::sort.
+/// The order is the same either way (the id pairs are distinct).
+inline void sorted_pair_records(std::span<const neighbour::Pair> candidates,
+                                std::span<const ParticleId> id, std::vector<PairRecord>& records,
+                                std::vector<std::size_t>& run_start) {
+  const auto [lowest, highest] = std::minmax_element(id.begin(), id.end());
+  const bool dense = !id.empty() && *lowest >= 0 &&
+                     *highest <= static_cast<ParticleId>(2 * id.size() + 1024);
+  if (!dense) {
+    records.clear();
+    records.reserve(candidates.size());
+    for (const auto& c : candidates) records.push_back(oriented_record(c, id));
+    std::sort(records.begin(), records.end(), pair_ids_less);
+    return;
+  }
+  // run_start[k + 1] counts the pairs whose lower id is k; the prefix sum makes run_start[k]
+  // the first slot of run k, and it advances as the run is filled.
+  run_start.assign(static_cast<std::size_t>(*highest) + 2, 0);
+  for (const auto& c : candidates) ++run_start[static_cast<std::size_t>(std::min(id[c.i], id[c.j])) + 1];
+  for (std::size_t k = 1; k < run_start.size(); ++k) run_start[k] += run_start[k - 1];
+  records.resize(candidates.size());
+  for (const auto& c : candidates) {
+    const PairRecord r = oriented_record(c, id);
+    records[run_start[static_cast<std::size_t>(r.id_i)]++] = r;
+  }
+  // run_start[k] is now the end of run k, so run k is [run_start[k - 1], run_start[k]).
+  std::size_t begin = 0;
+  for (std::size_t k = 0; k + 1 < run_start.size(); ++k) {
+    const std::size_t end = run_start[k];
+    for (std::size_t m = begin + 1; m < end; ++m) {  // insertion sort by id_j: a run is short
+      const PairRecord r = records[m];
+      std::size_t hole = m;
+      for (; hole > begin && records[hole - 1].id_j > r.id_j; --hole) records[hole] = records[hole - 1];
+      records[hole] = r;
+    }
+    begin = end;
+  }
+}
+
 }  // namespace detail
 
 template <class... Policies>
@@ -56,20 +125,12 @@ class PairStore {
   template <std::size_t I>
   [[nodiscard]] const auto& states() const noexcept { return std::get<I>(states_); }
 
-  /// Replaces the pairs with `candidates`, carrying every state whose pair of ids persists.
+  /// Replaces the pairs with `candidates` (each pair once), carrying every state whose pair of
+  /// ids persists.
   void rebuild(std::span<const neighbour::Pair> candidates, const Particles& particles) {
-    const auto id = particles.id();
-    std::vector<PairRecord> fresh;
-    fresh.reserve(candidates.size());
-    for (const auto& c : candidates) {
-      Index i = c.i;
-      Index j = c.j;
-      if (id[i] > id[j]) std::swap(i, j);
-      fresh.push_back(PairRecord{i, j, id[i], id[j], Vec3::Zero(), 1});  // states may carry over
-    }
-    std::sort(fresh.begin(), fresh.end(), key_less);
-    merge_states(fresh, std::index_sequence_for<Policies...>{});
-    records_ = std::move(fresh);
+    detail::sorted_pair_records(candidates, particles.id(), spare_records_, run_start_);
+    merge_states(spare_records_, std::index_sequence_for<Policies...>{});
+    records_.swap(spare_records_);
   }
 
   /// Refreshes the storage indices after particles were reordered (ids unchanged).
@@ -97,7 +158,7 @@ class PairStore {
 
  private:
   static bool key_less(const PairRecord& a, const PairRecord& b) noexcept {
-    return a.id_i < b.id_i || (a.id_i == b.id_i && a.id_j < b.id_j);
+    return detail::pair_ids_less(a, b);
   }
 
   template <std::size_t... I>
@@ -108,13 +169,16 @@ class PairStore {
   void merge_one(const std::vector<PairRecord>& fresh) {
     auto& old_states = std::get<I>(states_);
     if constexpr (!std::is_same_v<std::decay_t<decltype(old_states)>, detail::NoPairState>) {
-      std::decay_t<decltype(old_states)> merged(fresh.size());
+      using State = typename std::decay_t<decltype(old_states)>::value_type;
+      auto& merged = std::get<I>(spare_states_);  // the arrays of the rebuild before: no allocation
+      merged.resize(fresh.size());
       std::size_t a = 0;
       for (std::size_t b = 0; b < fresh.size(); ++b) {
         while (a < records_.size() && key_less(records_[a], fresh[b])) ++a;
-        if (a < records_.size() && !key_less(fresh[b], records_[a])) merged[b] = old_states[a];
+        const bool persists = a < records_.size() && !key_less(fresh[b], records_[a]);
+        merged[b] = persists ? old_states[a] : State{};
       }
-      old_states = std::move(merged);
+      old_states.swap(merged);
     }
   }
   template <std::size_t... I>
@@ -138,6 +202,11 @@ class PairStore {
 
   std::vector<PairRecord> records_;
   std::tuple<typename detail::pair_state_vector<Policies>::type...> states_;
+  // Scratch of rebuild (not state: never saved): the arrays swapped out at the last rebuild, and
+  // the counting sort's run starts, one per id.
+  std::vector<PairRecord> spare_records_;
+  std::tuple<typename detail::pair_state_vector<Policies>::type...> spare_states_;
+  std::vector<std::size_t> run_start_;
 };
 
 }  // namespace mrfluid
