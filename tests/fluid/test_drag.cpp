@@ -2,11 +2,15 @@
 // velocity, Schiller-Naumann terminal velocity from Re = 1e-3 to 500 (root found by bisection
 // here), stiff drag (dt >> tau), transient accuracy against an RK4 solution, energy ledger.
 #include <doctest/doctest.h>
+#include <mrfluid/fluid/added_mass.hpp>
+#include <mrfluid/fluid/couette_flow.hpp>
+#include <mrfluid/fluid/rotational_drag.hpp>
 #include <mrfluid/fluid/schiller_naumann.hpp>
 #include <mrfluid/fluid/stokes_drag.hpp>
 
 #include "fluid_test_support.hpp"
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -36,7 +40,102 @@ double terminal_speed(double a, double force) {
   return 0.5 * (lo + hi);
 }
 
+/// P's drag and added-mass hooks without its depends_on_radius_only declaration, so that the
+/// Simulation recomputes them at every evaluation (the reference for the computed-once path).
+template <class P>
+struct Recomputed {
+  P policy;
+  LinearDrag linear_drag(const Particles& p, Index i, const StepContext& c) const
+    requires ProvidesLinearDrag<P>
+  {
+    return policy.linear_drag(p, i, c);
+  }
+  double added_mass(const Particles& p, Index i) const
+    requires ProvidesAddedMass<P>
+  {
+    return policy.added_mass(p, i);
+  }
+};
+
 }  // namespace
+
+// Which sets compute their drag once: only those whose every drag (added mass) declares it.
+static_assert(Forces<fluid::StokesDrag<>, fluid::RotationalDrag<>, fluid::AddedMass<>>::linear_drag_depends_on_radius_only);
+static_assert(Forces<fluid::SchillerNaumannDrag<>, fluid::AddedMass<>>::added_mass_depends_on_radius_only);
+static_assert(!Forces<fluid::SchillerNaumannDrag<>, fluid::AddedMass<>>::linear_drag_depends_on_radius_only);
+static_assert(!Forces<fluid::StokesDrag<fluid::CouetteFlow>>::linear_drag_depends_on_radius_only);
+static_assert(!Forces<fluid::RotationalDrag<fluid::CouetteFlow>>::linear_drag_depends_on_radius_only);
+static_assert(!Forces<fluid::StokesDrag<>, Recomputed<fluid::RotationalDrag<>>>::linear_drag_depends_on_radius_only);
+
+TEST_CASE("a drag and added mass that depend on the radius only, computed once: bit for bit the run that recomputes them every step") {
+  // Three spheres of different radii and densities (one lighter than the oil), pushed and
+  // spun by a constant force and torque from different initial velocities; reordered midway.
+  Particles particles;
+  const std::array<double, 3> radius_m{5e-6, 3e-6, 4e-6};
+  const std::array<double, 3> density_kg_m3{iron_density_kg_m3, 0.1 * oil_density_kg_m3, 2000.0};
+  for (int k = 0; k < 3; ++k) {
+    particles.add({.position_m = Vec3(1e-4 * k, 0, 0), .velocity_m_s = Vec3(1e-3 * (k - 1), 2e-4 * k, 0),
+                   .angular_velocity_rad_s = Vec3(0, 0, 30.0 * k), .radius_m = radius_m[k],
+                   .density_kg_m3 = density_kg_m3[k]});
+  }
+  const ConstantForce push{Vec3(2e-9, -1e-9, 3e-9), Vec3(1e-18, 0, -2e-18)};
+  const SimulationOptions options{.time_step_s = 1e-7};
+  Sim<ConstantForce, fluid::StokesDrag<>, fluid::RotationalDrag<>, fluid::AddedMass<>> once{
+      particles, open_box,
+      Forces{push, fluid::StokesDrag<>{oil}, fluid::RotationalDrag<>{oil}, fluid::AddedMass<>{oil}}, options};
+  Sim<ConstantForce, Recomputed<fluid::StokesDrag<>>, Recomputed<fluid::RotationalDrag<>>,
+      Recomputed<fluid::AddedMass<>>>
+      every{particles, open_box,
+            Forces{push, Recomputed<fluid::StokesDrag<>>{fluid::StokesDrag<>{oil}},
+                   Recomputed<fluid::RotationalDrag<>>{fluid::RotationalDrag<>{oil}},
+                   Recomputed<fluid::AddedMass<>>{fluid::AddedMass<>{oil}}},
+            options};
+  const std::vector<Index> order{2, 0, 1};
+  for (int half = 0; half < 2; ++half) {
+    once.run(150);
+    every.run(150);
+    if (half == 0) {
+      once.reorder(order);
+      every.reorder(order);
+    }
+  }
+  for (Index i = 0; i < 3; ++i) {
+    CHECK(once.particles().id()[i] == every.particles().id()[i]);
+    CHECK(once.particles().position()[i] == every.particles().position()[i]);
+    CHECK(once.particles().velocity()[i] == every.particles().velocity()[i]);
+    CHECK(once.particles().angular_velocity()[i] == every.particles().angular_velocity()[i]);
+  }
+  CHECK(once.energy().drag_work_J == every.energy().drag_work_J);
+  CHECK(once.energy().drag_work_J < 0.0);
+  // And the run did move: the light sphere is near its terminal velocity F / (6 pi mu a).
+  const Index light = once.particles().id()[0] == 1 ? 0 : (once.particles().id()[1] == 1 ? 1 : 2);
+  const Vec3 terminal = push.force_N / (6.0 * pi * oil_viscosity_Pa_s * radius_m[1]);
+  CHECK((once.particles().velocity()[light] - terminal).norm() / terminal.norm() < 1e-9);
+}
+
+TEST_CASE("a drag policy replaced through forces() acts from the next evaluation, though it depends on the radius only") {
+  // Free decay v = v0 exp(-gamma t / m), which the kick integrates exactly: policy 1 for the
+  // first n1 steps and the half kick after them (the coefficients of the last evaluation),
+  // policy 2 from the evaluation of step n1 + 1 on.
+  const double a = table1_radius_m;
+  const Vec3 v0(1e-3, -2e-3, 5e-4);
+  const double dt = 1e-7;
+  Sim<fluid::StokesDrag<>> sim{one_sphere(a, iron_density_kg_m3, Vec3::Zero(), v0), open_box,
+                               Forces{fluid::StokesDrag<>{oil}}, {.time_step_s = dt}};
+  const double m = sim.particles().mass()[0];
+  const double gamma_1 = 6.0 * pi * oil_viscosity_Pa_s * a;
+  const double gamma_2 = 3.0 * gamma_1;
+  const int n1 = 20, n2 = 30;
+  sim.run(n1);
+  CHECK((sim.particles().velocity()[0] - v0 * std::exp(-gamma_1 * n1 * dt / m)).norm() / v0.norm() < 1e-12);
+  sim.forces().get<0>() = fluid::StokesDrag<>{fluid::FluidProperties{oil_density_kg_m3, 3.0 * oil_viscosity_Pa_s}};
+  sim.run(n2);
+  const double exponent = (gamma_1 * (n1 + 0.5) + gamma_2 * (n2 - 0.5)) * dt / m;
+  const Vec3 expected = v0 * std::exp(-exponent);
+  CHECK((sim.particles().velocity()[0] - expected).norm() / expected.norm() < 1e-11);
+  // The stale coefficients would have given exp(-gamma_1 (n1 + n2) dt / m), 4.6x larger here.
+  CHECK(sim.linear_drag(0).translational_kg_s == rel(gamma_2).epsilon(1e-14));
+}
 
 TEST_CASE("Stokes drag: terminal velocity F / (6 pi mu a) to 1e-12, along any direction") {
   const double a = table1_radius_m;

@@ -83,6 +83,22 @@ concept ProvidesAddedMass = requires(const P& p, const Particles& ps, Index i) {
   { p.added_mass(ps, i) } -> std::convertible_to<double>;
 };
 
+/// A policy that provides linear_drag or added_mass may declare
+/// `static constexpr bool depends_on_radius_only = true`: what those hooks return for particle i
+/// depends on i's radius and the policy's own parameters only, never on position, velocity,
+/// time or step (Stokes drag in a still fluid, a sphere's added mass). The Simulation then
+/// computes them once and again only after something that could change them (a reorder, a
+/// restart, mutable access to the force set), and its kick keeps its coefficients between
+/// evaluations. Without the declaration they are recomputed at every evaluation.
+template <class P>
+inline constexpr bool depends_on_radius_only_v = [] {
+  if constexpr (requires { P::depends_on_radius_only; }) {
+    return static_cast<bool>(P::depends_on_radius_only);
+  } else {
+    return false;
+  }
+}();
+
 template <class P>
 concept LimitsTimeStep = requires(const P& p, const Particles& ps) {
   { p.max_time_step(ps) } -> std::convertible_to<double>;

@@ -37,6 +37,8 @@ template <BackgroundFlow Flow = StillFluid>
 class AddedMass {
  public:
   static constexpr double added_mass_coefficient = 0.5;  ///< C_A of a sphere
+  /// m_f / 2 from the radius in any flow (core/concepts.hpp); the flow's acceleration is a body force.
+  static constexpr bool depends_on_radius_only = true;
 
   explicit AddedMass(const FluidProperties& fluid, Flow flow = Flow{}) : fluid_(fluid), flow_(std::move(flow)) {
     fluid_.validate();

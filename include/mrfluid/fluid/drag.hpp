@@ -57,6 +57,9 @@ inline constexpr bool is_linear_law_v = [] {
 template <DragLaw Law, BackgroundFlow Flow = StillFluid>
 class Drag {
  public:
+  /// A linear law in a still fluid: gamma from the radius, u = 0 (core/concepts.hpp).
+  static constexpr bool depends_on_radius_only = is_still_v<Flow> && is_linear_law_v<Law>;
+
   explicit Drag(const FluidProperties& fluid, Flow flow = Flow{}, Law law = Law{})
       : fluid_(fluid), flow_(std::move(flow)), law_(std::move(law)) {
     fluid_.validate();

@@ -24,6 +24,9 @@ namespace mrfluid::fluid {
 template <BackgroundFlow Flow = StillFluid>
 class RotationalDrag {
  public:
+  /// In a still fluid: gamma_rot from the radius, Omega = 0 (core/concepts.hpp).
+  static constexpr bool depends_on_radius_only = is_still_v<Flow>;
+
   explicit RotationalDrag(const FluidProperties& fluid, Flow flow = Flow{})
       : fluid_(fluid), flow_(std::move(flow)) {
     fluid_.validate();

@@ -86,6 +86,12 @@ class Forces {
   static constexpr bool any_linear_drag = (ProvidesLinearDrag<Policies> || ...);
   static constexpr std::size_t linear_drag_count = (std::size_t{ProvidesLinearDrag<Policies>} + ... + 0);
   static constexpr bool any_added_mass = (ProvidesAddedMass<Policies> || ...);
+  /// Every linear drag (every added mass) of the set depends on the radius only
+  /// (depends_on_radius_only_v): the Simulation computes it once, not at every evaluation.
+  static constexpr bool linear_drag_depends_on_radius_only =
+      ((!ProvidesLinearDrag<Policies> || depends_on_radius_only_v<Policies>) && ...);
+  static constexpr bool added_mass_depends_on_radius_only =
+      ((!ProvidesAddedMass<Policies> || depends_on_radius_only_v<Policies>) && ...);
 
   using tuple_type = std::tuple<Policies...>;
 

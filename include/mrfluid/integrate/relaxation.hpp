@@ -61,7 +61,9 @@ inline constexpr double relaxation_series_limit = 0.25;
 /// which is v + gain (F + gamma (u - v)) regrouped. The coefficients depend only on the drag and
 /// added mass of the last evaluation and on h, so they are cached: the two half kicks around an
 /// evaluation share one computation (the divisions and phi). `invalidate()` after every
-/// evaluation and restart; the cache is derived state, not checkpointed.
+/// evaluation that recomputed the drag or the added mass, and after a reorder or restart; a
+/// drag that depends on the radius only (a Stokes drag in a still fluid) then keeps its
+/// coefficients for the whole run. The cache is derived state, not checkpointed.
 ///
 /// The drag's work over a kick is the kinetic energy change less the work of F at the mean
 /// velocity, m_eff (v' - v) . (v + v') / 2 - h F . (v + v') / 2: exactly what the kick took out

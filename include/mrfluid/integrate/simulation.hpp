@@ -137,7 +137,12 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   // ---- state -------------------------------------------------------------------------------
   [[nodiscard]] const Particles& particles() const noexcept { return particles_; }
   [[nodiscard]] const Domain& domain() const noexcept { return domain_; }
-  [[nodiscard]] ForceSet& forces() noexcept { return forces_; }
+  /// Mutable access to the policies: the drag and added mass are recomputed at the next
+  /// evaluation even where they depend on the radius only (the caller may have replaced them).
+  [[nodiscard]] ForceSet& forces() noexcept {
+    coefficients_current_ = false;
+    return forces_;
+  }
   [[nodiscard]] const ForceSet& forces() const noexcept { return forces_; }
   [[nodiscard]] const Search& search() const noexcept { return search_; }
   [[nodiscard]] double time_s() const noexcept { return time_s_; }
@@ -274,7 +279,8 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       if constexpr (ReordersWithParticles<std::decay_t<decltype(p)>>) p.reorder(order);
     });
     neighbour::search_traits<Search>::invalidate(search_);
-    kick_.invalidate();  // its cached gains are re-read and compared slot by slot
+    coefficients_current_ = false;  // recomputed in the new order at the next evaluation
+    kick_.invalidate();             // its cached gains are re-read and compared slot by slot
   }
 
   [[nodiscard]] Snapshot snapshot() const {
@@ -337,6 +343,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   }
   void load(InArchive& in) {
     kick_.invalidate();
+    coefficients_current_ = false;
     particles_.load(in);
     in.read(step_);
     in.read(time_s_);
@@ -454,9 +461,26 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       dissipated += e.dissipated_J;
       boundary += e.boundary_work_J;
     }
-    if constexpr (ForceSet::any_linear_drag) passes_.drag_pass(forces_, particles_, ctx, drag_);
-    if constexpr (ForceSet::any_added_mass) passes_.added_mass_pass(forces_, particles_, added_mass_);
-    kick_.invalidate();
+    // The drag and added mass, where they can have changed: those that depend on the radius
+    // only (core/concepts.hpp, depends_on_radius_only_v) are computed once, after which the
+    // kick keeps its coefficients from one evaluation to the next. Masses and radii cannot
+    // change inside a Simulation; a reorder, a restart or mutable access to the force set
+    // clears coefficients_current_.
+    bool coefficients_changed = !coefficients_current_;
+    if constexpr (ForceSet::any_linear_drag) {
+      if (!(ForceSet::linear_drag_depends_on_radius_only && coefficients_current_)) {
+        passes_.drag_pass(forces_, particles_, ctx, drag_);
+        coefficients_changed = true;
+      }
+    }
+    if constexpr (ForceSet::any_added_mass) {
+      if (!(ForceSet::added_mass_depends_on_radius_only && coefficients_current_)) {
+        passes_.added_mass_pass(forces_, particles_, added_mass_);
+        coefficients_changed = true;
+      }
+    }
+    coefficients_current_ = true;
+    if (coefficients_changed) kick_.invalidate();
     ledger_.stored_J = stored;
     ledger_.dissipated_J += dissipated;
     ledger_.boundary_work_J += boundary;
@@ -508,6 +532,9 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
   detail::DragKick kick_;  ///< the kick and its cached gains (derived, not checkpointed)
+  /// drag_ and added_mass_ are right for the particles as they are and the policies have not
+  /// been handed out mutably since they were computed (derived, not checkpointed).
+  bool coefficients_current_ = false;
   FlagBuffer flags_;
   mutable EnergyLedger ledger_;
   std::uint64_t step_ = 0;
