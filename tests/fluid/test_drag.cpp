@@ -113,28 +113,64 @@ TEST_CASE("a drag and added mass that depend on the radius only, computed once: 
   CHECK((once.particles().velocity()[light] - terminal).norm() / terminal.norm() < 1e-9);
 }
 
-TEST_CASE("a drag policy replaced through forces() acts from the next evaluation, though it depends on the radius only") {
+TEST_CASE("a drag policy replaced through forces() acts from the next evaluation, even through a reference kept from before") {
   // Free decay v = v0 exp(-gamma t / m), which the kick integrates exactly: policy 1 for the
   // first n1 steps and the half kick after them (the coefficients of the last evaluation),
-  // policy 2 from the evaluation of step n1 + 1 on.
+  // policy 2 from the evaluation of step n1 + 1 on, policy 3 likewise after n1 + n2 steps.
   const double a = table1_radius_m;
   const Vec3 v0(1e-3, -2e-3, 5e-4);
   const double dt = 1e-7;
   Sim<fluid::StokesDrag<>> sim{one_sphere(a, iron_density_kg_m3, Vec3::Zero(), v0), open_box,
                                Forces{fluid::StokesDrag<>{oil}}, {.time_step_s = dt}};
+  auto& drag = sim.forces().get<0>();  // kept: later changes go through it, not through forces()
   const double m = sim.particles().mass()[0];
   const double gamma_1 = 6.0 * pi * oil_viscosity_Pa_s * a;
-  const double gamma_2 = 3.0 * gamma_1;
-  const int n1 = 20, n2 = 30;
+  const int n1 = 20, n2 = 30, n3 = 25;
   sim.run(n1);
   CHECK((sim.particles().velocity()[0] - v0 * std::exp(-gamma_1 * n1 * dt / m)).norm() / v0.norm() < 1e-12);
-  sim.forces().get<0>() = fluid::StokesDrag<>{fluid::FluidProperties{oil_density_kg_m3, 3.0 * oil_viscosity_Pa_s}};
+  drag = fluid::StokesDrag<>{fluid::FluidProperties{oil_density_kg_m3, 3.0 * oil_viscosity_Pa_s}};
   sim.run(n2);
-  const double exponent = (gamma_1 * (n1 + 0.5) + gamma_2 * (n2 - 0.5)) * dt / m;
-  const Vec3 expected = v0 * std::exp(-exponent);
+  double exponent = (gamma_1 * (n1 + 0.5) + 3.0 * gamma_1 * (n2 - 0.5)) * dt / m;
+  Vec3 expected = v0 * std::exp(-exponent);
   CHECK((sim.particles().velocity()[0] - expected).norm() / expected.norm() < 1e-11);
   // The stale coefficients would have given exp(-gamma_1 (n1 + n2) dt / m), 4.6x larger here.
-  CHECK(sim.linear_drag(0).translational_kg_s == rel(gamma_2).epsilon(1e-14));
+  CHECK(sim.linear_drag(0).translational_kg_s == rel(3.0 * gamma_1).epsilon(1e-14));
+  // A second replacement through the same reference: viscosity 0.5 mu, gamma_1 / 2.
+  drag = fluid::StokesDrag<>{fluid::FluidProperties{2.0 * oil_density_kg_m3, 0.5 * oil_viscosity_Pa_s}};
+  sim.run(n3);
+  exponent += (3.0 * gamma_1 * 0.5 + 0.5 * gamma_1 * (n3 - 0.5)) * dt / m;
+  expected = v0 * std::exp(-exponent);
+  CHECK((sim.particles().velocity()[0] - expected).norm() / expected.norm() < 1e-11);
+}
+
+namespace {
+/// A user's own drag that depends on the radius only: gamma = c a^2 (not a law of nature).
+struct RadiusSquaredDrag {
+  static constexpr bool depends_on_radius_only = true;
+  double coefficient_kg_m2_s = 1.0;
+  [[nodiscard]] double coefficient_inputs() const noexcept { return coefficient_kg_m2_s; }
+  LinearDrag linear_drag(const Particles& p, Index i, const StepContext&) const {
+    const double r = p.radius()[i];
+    return {coefficient_kg_m2_s * r * r, 0.0, Vec3::Zero(), Vec3::Zero()};
+  }
+};
+}  // namespace
+
+TEST_CASE("a user's drag that depends on the radius only: computed once, recomputed when its inputs change") {
+  static_assert(Forces<RadiusSquaredDrag>::linear_drag_depends_on_radius_only);
+  const double a = table1_radius_m;
+  const Vec3 v0(0.0, 0.0, 1e-3);
+  const double dt = 1e-7;
+  const double c = 2.0;
+  Sim<RadiusSquaredDrag> sim{one_sphere(a, iron_density_kg_m3, Vec3::Zero(), v0), open_box,
+                             Forces{RadiusSquaredDrag{c}}, {.time_step_s = dt}};
+  const double m = sim.particles().mass()[0];
+  sim.run(40);
+  CHECK(sim.particles().velocity()[0].z() == rel(v0.z() * std::exp(-c * a * a * 40 * dt / m)).epsilon(1e-12));
+  sim.forces().get<0>().coefficient_kg_m2_s = 2.0 * c;
+  sim.run(40);
+  const double exponent = (c * 40.5 + 2.0 * c * 39.5) * a * a * dt / m;
+  CHECK(sim.particles().velocity()[0].z() == rel(v0.z() * std::exp(-exponent)).epsilon(1e-12));
 }
 
 TEST_CASE("Stokes drag: terminal velocity F / (6 pi mu a) to 1e-12, along any direction") {

@@ -85,11 +85,14 @@ concept ProvidesAddedMass = requires(const P& p, const Particles& ps, Index i) {
 
 /// A policy that provides linear_drag or added_mass may declare
 /// `static constexpr bool depends_on_radius_only = true`: what those hooks return for particle i
-/// depends on i's radius and the policy's own parameters only, never on position, velocity,
-/// time or step (Stokes drag in a still fluid, a sphere's added mass). The Simulation then
-/// computes them once and again only after something that could change them (a reorder, a
-/// restart, mutable access to the force set), and its kick keeps its coefficients between
-/// evaluations. Without the declaration they are recomputed at every evaluation.
+/// depends on i's radius and on `p.coefficient_inputs()` only, never on position, velocity,
+/// time or step (Stokes drag in a still fluid, a sphere's added mass). coefficient_inputs()
+/// returns, as an equality-comparable value, every parameter the hooks read besides the radius
+/// (the FluidProperties, for the library's fluid policies). The Simulation then computes the
+/// hooks once and again only when those inputs compare unequal to the ones it computed them
+/// from (a policy replaced through forces()), after a reorder and after a restart; its kick
+/// keeps its coefficients in between. Without the declaration they are recomputed at every
+/// evaluation.
 template <class P>
 inline constexpr bool depends_on_radius_only_v = [] {
   if constexpr (requires { P::depends_on_radius_only; }) {
@@ -98,6 +101,12 @@ inline constexpr bool depends_on_radius_only_v = [] {
     return false;
   }
 }();
+
+/// What a policy that depends on the radius only must also provide (see above).
+template <class P>
+concept ProvidesCoefficientInputs = requires(const P& p) {
+  { p.coefficient_inputs() } -> std::equality_comparable;
+};
 
 template <class P>
 concept LimitsTimeStep = requires(const P& p, const Particles& ps) {

@@ -46,6 +46,8 @@ class AddedMass {
 
   [[nodiscard]] const FluidProperties& fluid() const noexcept { return fluid_; }
   [[nodiscard]] const Flow& flow() const noexcept { return flow_; }
+  /// What the added mass reads besides the radius.
+  [[nodiscard]] const FluidProperties& coefficient_inputs() const noexcept { return fluid_; }
 
   /// m_f / 2 [kg].
   [[nodiscard]] double added_mass(const Particles& particles, Index i) const noexcept {

@@ -29,6 +29,7 @@
 #include "mrfluid/fluid/fluid_properties.hpp"
 
 #include <concepts>
+#include <type_traits>
 #include <utility>
 
 namespace mrfluid::fluid {
@@ -57,8 +58,9 @@ inline constexpr bool is_linear_law_v = [] {
 template <DragLaw Law, BackgroundFlow Flow = StillFluid>
 class Drag {
  public:
-  /// A linear law in a still fluid: gamma from the radius, u = 0 (core/concepts.hpp).
-  static constexpr bool depends_on_radius_only = is_still_v<Flow> && is_linear_law_v<Law>;
+  /// A linear law without parameters of its own (Stokes) in a still fluid: gamma from the radius
+  /// and the fluid, u = 0 (core/concepts.hpp).
+  static constexpr bool depends_on_radius_only = is_still_v<Flow> && is_linear_law_v<Law> && std::is_empty_v<Law>;
 
   explicit Drag(const FluidProperties& fluid, Flow flow = Flow{}, Law law = Law{})
       : fluid_(fluid), flow_(std::move(flow)), law_(std::move(law)) {
@@ -68,6 +70,8 @@ class Drag {
   [[nodiscard]] const FluidProperties& fluid() const noexcept { return fluid_; }
   [[nodiscard]] const Flow& flow() const noexcept { return flow_; }
   [[nodiscard]] const Law& law() const noexcept { return law_; }
+  /// What the drag reads besides the radius, where it depends on the radius only.
+  [[nodiscard]] const FluidProperties& coefficient_inputs() const noexcept { return fluid_; }
 
   /// The linear drag the kick integrates exactly (see the file comment).
   [[nodiscard]] LinearDrag linear_drag(const Particles& particles, Index i, const StepContext& ctx) const {

@@ -16,6 +16,8 @@
 #include "mrfluid/core/constants.hpp"
 #include "mrfluid/core/error.hpp"
 
+#include <functional>
+
 namespace mrfluid::fluid {
 
 struct FluidProperties {
@@ -26,6 +28,11 @@ struct FluidProperties {
   void validate() const {
     require_positive("FluidProperties::density_kg_m3", density_kg_m3);
     require_positive("FluidProperties::viscosity_Pa_s", viscosity_Pa_s);
+  }
+
+  /// Exactly the same properties (a policy's coefficient_inputs(), core/concepts.hpp).
+  friend bool operator==(const FluidProperties& a, const FluidProperties& b) noexcept {
+    return std::equal_to<>{}(a.density_kg_m3, b.density_kg_m3) && std::equal_to<>{}(a.viscosity_Pa_s, b.viscosity_Pa_s);
   }
 
   /// nu = mu / rho_f [m^2/s].

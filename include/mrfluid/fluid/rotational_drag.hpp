@@ -34,6 +34,8 @@ class RotationalDrag {
 
   [[nodiscard]] const FluidProperties& fluid() const noexcept { return fluid_; }
   [[nodiscard]] const Flow& flow() const noexcept { return flow_; }
+  /// What the drag reads besides the radius, where it depends on the radius only.
+  [[nodiscard]] const FluidProperties& coefficient_inputs() const noexcept { return fluid_; }
 
   [[nodiscard]] LinearDrag linear_drag(const Particles& particles, Index i, const StepContext& ctx) const {
     const double gamma_rot = fluid_.stokes_rotational_drag_kg_m2_s(particles.radius()[i]);

@@ -36,6 +36,13 @@ constexpr bool check_policy() {
                   "`particle_state_type`, `BodyResult body_force(const Particles&, Index, "
                   "particle_state_type&, const StepContext&) const`; see docs/concepts.md");
   }
+  if constexpr (depends_on_radius_only_v<P>) {
+    static_assert(ProvidesCoefficientInputs<P>,
+                  "mrfluid: a policy that declares depends_on_radius_only must provide "
+                  "`coefficient_inputs() const`, an equality-comparable value of every parameter "
+                  "its linear_drag and added_mass read besides the radius (the Simulation "
+                  "recomputes them when it changes); see docs/concepts.md, 'Other hooks'");
+  }
   static_assert(ForcePolicy<P>,
                 "mrfluid: this type is not a force policy: it provides none of pair_force, "
                 "body_force, compute_field, linear_drag or added_mass with the signatures of "

@@ -14,6 +14,7 @@
 #include "mrfluid/core/error.hpp"
 #include "mrfluid/core/parallel.hpp"
 #include "mrfluid/core/serialization.hpp"
+#include "mrfluid/integrate/coefficient_inputs.hpp"
 #include "mrfluid/integrate/divergence.hpp"
 #include "mrfluid/integrate/force_passes.hpp"
 #include "mrfluid/integrate/forces.hpp"
@@ -137,12 +138,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   // ---- state -------------------------------------------------------------------------------
   [[nodiscard]] const Particles& particles() const noexcept { return particles_; }
   [[nodiscard]] const Domain& domain() const noexcept { return domain_; }
-  /// Mutable access to the policies: the drag and added mass are recomputed at the next
-  /// evaluation even where they depend on the radius only (the caller may have replaced them).
-  [[nodiscard]] ForceSet& forces() noexcept {
-    coefficients_current_ = false;
-    return forces_;
-  }
+  [[nodiscard]] ForceSet& forces() noexcept { return forces_; }
   [[nodiscard]] const ForceSet& forces() const noexcept { return forces_; }
   [[nodiscard]] const Search& search() const noexcept { return search_; }
   [[nodiscard]] double time_s() const noexcept { return time_s_; }
@@ -462,23 +458,25 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
       boundary += e.boundary_work_J;
     }
     // The drag and added mass, where they can have changed: those that depend on the radius
-    // only (core/concepts.hpp, depends_on_radius_only_v) are computed once, after which the
-    // kick keeps its coefficients from one evaluation to the next. Masses and radii cannot
-    // change inside a Simulation; a reorder, a restart or mutable access to the force set
-    // clears coefficients_current_.
-    bool coefficients_changed = !coefficients_current_;
+    // only (core/concepts.hpp, depends_on_radius_only_v) are computed again only when a
+    // policy's coefficient_inputs() changed, and the kick keeps its coefficients from one
+    // evaluation to the next. Masses and radii cannot change inside a Simulation; a reorder
+    // or a restart clears coefficients_current_.
+    const bool unchanged = coefficients_current_ && coefficient_inputs_.unchanged(std::as_const(forces_));
+    bool coefficients_changed = !unchanged;
     if constexpr (ForceSet::any_linear_drag) {
-      if (!(ForceSet::linear_drag_depends_on_radius_only && coefficients_current_)) {
+      if (!(ForceSet::linear_drag_depends_on_radius_only && unchanged)) {
         passes_.drag_pass(forces_, particles_, ctx, drag_);
         coefficients_changed = true;
       }
     }
     if constexpr (ForceSet::any_added_mass) {
-      if (!(ForceSet::added_mass_depends_on_radius_only && coefficients_current_)) {
+      if (!(ForceSet::added_mass_depends_on_radius_only && unchanged)) {
         passes_.added_mass_pass(forces_, particles_, added_mass_);
         coefficients_changed = true;
       }
     }
+    if (!unchanged) coefficient_inputs_.remember(std::as_const(forces_));
     coefficients_current_ = true;
     if (coefficients_changed) kick_.invalidate();
     ledger_.stored_J = stored;
@@ -532,9 +530,10 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
   std::vector<LinearDrag> drag_;
   std::vector<double> added_mass_;
   detail::DragKick kick_;  ///< the kick and its cached gains (derived, not checkpointed)
-  /// drag_ and added_mass_ are right for the particles as they are and the policies have not
-  /// been handed out mutably since they were computed (derived, not checkpointed).
+  /// drag_ and added_mass_ are right for the particles in their present order (derived, not
+  /// checkpointed); coefficient_inputs_ what the radius-only policies had when they were computed.
   bool coefficients_current_ = false;
+  detail::CoefficientInputs<Policies...> coefficient_inputs_;
   FlagBuffer flags_;
   mutable EnergyLedger ledger_;
   std::uint64_t step_ = 0;
