@@ -45,6 +45,12 @@ class LinearSpringDashpot {
     return release_gap_fraction * particles.max_radius();
   }
 
+  /// The pair pass skips a pair that neither overlaps nor remembers a contact (SkipsIdlePairs):
+  /// pair_force below returns nothing for it, and a history that is not touching is the default
+  /// one (evaluate_contact forgets the whole history at a release).
+  [[nodiscard]] bool acts_on(const PairKinematics& k) const noexcept { return k.overlap_m > 0.0; }
+  [[nodiscard]] static bool remembers(const pair_state_type& history) noexcept { return history.touching; }
+
   /// Force on i, torques on i and j, spring energy and this step's dissipation for one pair.
   /// Always inlined into the pair loop: returned through memory, its result stalled the loop's
   /// reads of it (11% of a sheared contact step).
@@ -117,6 +123,7 @@ class LinearSpringDashpot {
   Parameters parameters_;
 };
 
-static_assert(PairForce<LinearSpringDashpot> && LimitsTimeStep<LinearSpringDashpot>);
+static_assert(PairForce<LinearSpringDashpot> && LimitsTimeStep<LinearSpringDashpot> &&
+              SkipsIdlePairs<LinearSpringDashpot>);
 
 }  // namespace mrfluid::contact

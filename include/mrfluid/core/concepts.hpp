@@ -56,6 +56,21 @@ concept PairForce =
        { p.pair_force(k, c) } -> std::same_as<PairResult>;
      }));
 
+/// A pair policy with state may tell the pair pass when it can leave a pair alone without
+/// reading its state (most candidate pairs of a contact scene are not touching):
+/// `p.acts_on(k)`, whether the pair acts at this geometry (a contact: overlap > 0), and
+/// `P::remembers(s)`, whether its state holds anything (a contact: touching). The contract:
+/// a state that does not remember is the default one, and for a default state and a pair it
+/// does not act on, pair_force returns a zero PairResult, flags nothing and leaves the state
+/// default. The pass keeps remembers(s) in the pair's record, so it then skips the call and
+/// the state's bytes (docs/concepts.md, "Other hooks").
+template <class P>
+concept SkipsIdlePairs = HasPairState<P> && requires(const P& p, const PairKinematics& k,
+                                                     const typename P::pair_state_type& s) {
+  { p.acts_on(k) } -> std::same_as<bool>;
+  { P::remembers(s) } -> std::same_as<bool>;
+};
+
 /// Per-particle law (drag, gravity, walls). Per-particle state is default-constructed per slot.
 template <class P>
 concept BodyForce =

@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -213,10 +214,13 @@ class ForcePasses {
         reset_pair_states(forces, store, k);
         rec.force_i_N.setZero();
         rec.in_reach = 0;
+        rec.remembered = 0;
       }
       return;
     }
-    rec.in_reach = 1;
+    // The record is written only where something changed: a pair that stays idle leaves its
+    // cache line clean (at 1e6 particles the step streams the records; docs/performance.md).
+    if (rec.in_reach == 0) rec.in_reach = 1;
     if (distance_sq == 0.0) {
       rec.force_i_N.setZero();
       ctx.flag("coincident particle centres, distance [m]", rec.id_i, rec.id_j, 0.0,
@@ -242,20 +246,43 @@ class ForcePasses {
     kin.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
     kin.particles = &particles;
     PairResult total;
+    bool evaluated = false;  // some policy was called (otherwise the result is zero)
     forces.for_each([&](const auto& p, auto index) {
       using P = std::decay_t<decltype(p)>;
+      constexpr std::size_t I = decltype(index)::value;
       if constexpr (PairForce<P>) {
-        if (kin.overlap_m > -policy_gap[decltype(index)::value]) {
-          if constexpr (HasPairState<P>) {
-            total += p.pair_force(kin, store.template states<decltype(index)::value>()[k], ctx);
+        if (kin.overlap_m > -policy_gap[I]) {
+          if constexpr (SkipsIdlePairs<P>) {
+            constexpr std::uint32_t bit = PairStore<Policies...>::template remembered_bit<I>;
+            // Neither acting nor remembering: the call would return zero and keep the default
+            // state (the concept's contract), so neither it nor the state's bytes are needed.
+            if ((rec.remembered & bit) == 0 && !p.acts_on(kin)) return;
+            auto& state = store.template states<I>()[k];
+            total += p.pair_force(kin, state, ctx);
+            const std::uint32_t remembered =
+                P::remembers(state) ? (rec.remembered | bit) : (rec.remembered & ~bit);
+            if (remembered != rec.remembered) rec.remembered = remembered;
+          } else if constexpr (HasPairState<P>) {
+            total += p.pair_force(kin, store.template states<I>()[k], ctx);
           } else {
             total += p.pair_force(kin, ctx);
           }
+          evaluated = true;
+        } else if constexpr (SkipsIdlePairs<P>) {
+          constexpr std::uint32_t bit = PairStore<Policies...>::template remembered_bit<I>;
+          if ((rec.remembered & bit) != 0) {  // a clear bit: the state is already the default
+            store.template states<I>()[k] = typename P::pair_state_type{};
+            rec.remembered &= ~bit;
+          }
         } else if constexpr (HasPairState<P>) {
-          store.template states<decltype(index)::value>()[k] = typename P::pair_state_type{};
+          store.template states<I>()[k] = typename P::pair_state_type{};
         }
       }
     });
+    if (!evaluated) {  // every policy left the pair alone: nothing acts on it
+      if (rec.force_i_N != Vec3::Zero()) rec.force_i_N.setZero();
+      return;
+    }
     force[i] += total.force_i_N;
     force[j] -= total.force_i_N;
     torque[i] += total.torque_i_Nm;

@@ -37,9 +37,15 @@ struct PairRecord {
   Vec3 force_i_N = Vec3::Zero();
   /// 1 when the last pass had the pair within reach of its policies (their states may be set);
   /// 0 when it was beyond: the states are default and force_i_N is zero, so a pair that stays
-  /// beyond costs the pass no writes. A whole word, so that the record has no padding.
-  std::uint64_t in_reach = 1;
+  /// beyond costs the pass no writes.
+  std::uint32_t in_reach = 1;
+  /// Bit I is set while pair policy I's state remembers something (P::remembers, for the
+  /// policies that model SkipsIdlePairs; a clear bit means a default state): the pass skips
+  /// the state of a pair that the policy does not act on and that it does not remember.
+  std::uint32_t remembered = 0;
 };
+static_assert(sizeof(PairRecord) == 2 * sizeof(Index) + 2 * sizeof(ParticleId) + sizeof(Vec3) + 8,
+              "PairRecord must have no implicit padding (it is written bitwise)");
 
 template <>
 struct bitwise_serializable<PairRecord> : std::true_type {};
@@ -65,7 +71,7 @@ inline PairRecord oriented_record(const neighbour::Pair& c, std::span<const Part
   Index i = c.i;
   Index j = c.j;
   if (id[i] > id[j]) std::swap(i, j);
-  return PairRecord{i, j, id[i], id[j], Vec3::Zero(), 1};
+  return PairRecord{i, j, id[i], id[j], Vec3::Zero(), 1, 0};
 }
 
 /// Writes the candidates (each pair once) into `records`, oriented and sorted by pair_ids_less,
@@ -115,6 +121,8 @@ inline void sorted_pair_records(std::span<const neighbour::Pair> candidates,
 
 template <class... Policies>
 class PairStore {
+  static_assert(sizeof...(Policies) <= 32, "PairRecord::remembered has one bit per policy (32)");
+
  public:
   [[nodiscard]] std::size_t size() const noexcept { return records_.size(); }
   [[nodiscard]] std::span<const PairRecord> records() const noexcept { return records_; }
@@ -154,7 +162,12 @@ class PairStore {
   void load(InArchive& in) {
     in.read(records_);
     load_states(in, std::index_sequence_for<Policies...>{});
+    refresh_remembered(std::index_sequence_for<Policies...>{});
   }
+
+  /// The bit of pair policy I in PairRecord::remembered.
+  template <std::size_t I>
+  static constexpr std::uint32_t remembered_bit = std::uint32_t{1} << I;
 
  private:
   static bool key_less(const PairRecord& a, const PairRecord& b) noexcept {
@@ -162,11 +175,12 @@ class PairStore {
   }
 
   template <std::size_t... I>
-  void merge_states(const std::vector<PairRecord>& fresh, std::index_sequence<I...>) {
+  void merge_states(std::vector<PairRecord>& fresh, std::index_sequence<I...>) {
     (merge_one<I>(fresh), ...);
   }
+  /// Carries policy I's states (and their remembered bits) of the pairs that persist.
   template <std::size_t I>
-  void merge_one(const std::vector<PairRecord>& fresh) {
+  void merge_one(std::vector<PairRecord>& fresh) {
     auto& old_states = std::get<I>(states_);
     if constexpr (!std::is_same_v<std::decay_t<decltype(old_states)>, detail::NoPairState>) {
       using State = typename std::decay_t<decltype(old_states)>::value_type;
@@ -177,9 +191,27 @@ class PairStore {
         while (a < records_.size() && key_less(records_[a], fresh[b])) ++a;
         const bool persists = a < records_.size() && !key_less(fresh[b], records_[a]);
         merged[b] = persists ? old_states[a] : State{};
+        if (persists) fresh[b].remembered |= records_[a].remembered & remembered_bit<I>;
       }
       old_states.swap(merged);
     }
+  }
+  /// Sets the remembered bits from the states (after a load: a checkpoint written before the
+  /// bits existed holds zero there).
+  template <std::size_t... I>
+  void refresh_remembered(std::index_sequence<I...>) {
+    for (auto& r : records_) r.remembered = 0;
+    (
+        [&] {
+          using P = std::tuple_element_t<I, std::tuple<Policies...>>;
+          if constexpr (SkipsIdlePairs<P>) {
+            const auto& s = std::get<I>(states_);
+            for (std::size_t k = 0; k < records_.size(); ++k) {
+              if (P::remembers(s[k])) records_[k].remembered |= remembered_bit<I>;
+            }
+          }
+        }(),
+        ...);
   }
   template <std::size_t... I>
   void save_states(OutArchive& out, std::index_sequence<I...>) const {
