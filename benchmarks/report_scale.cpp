@@ -25,6 +25,12 @@
 //
 //   report_scale [largest N = 1000000] [timed steps = 100]
 //                [orders = placed,shuffled,morton,cells,resorted] [rounds = 1]
+//                [untimed warm-up steps = timed / 10]
+//
+// Warm-up: the jittered lattice starts with overlapping neighbours, and the first ~50 steps
+// of a run cost more (at 1e3 particles, 100 timed steps after a warm-up of 0-30 steps: 52-55
+// ns per particle-step in `cells` order; after 60-400: 35-39; docs/performance.md, "Scale").
+// A warm-up of 100 steps or more times the steady state.
 #include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
@@ -93,7 +99,7 @@ struct Row {
   double sort_ns_per_particle = -1.0;  ///< resorted only
 };
 
-Row measure(std::size_t n, std::uint64_t steps, const std::string& order) {
+Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, const std::string& order) {
   const double before = resident_bytes();
   const double built = perf::cpu_seconds();
   pay_only::Scene scene = lattice_scene(n);
@@ -114,7 +120,7 @@ Row measure(std::size_t n, std::uint64_t steps, const std::string& order) {
                                                       Forces<Law>{Law{pay_only::table1_law()}},
                                                       SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
                                                       Search{pay_only::kSkin_m}};
-  sim.run(steps / 10);
+  sim.run(warmup_steps);
   double sort_s = -1.0;
   if (order == "resorted") {
     const double sort_start = perf::cpu_seconds();
@@ -149,6 +155,7 @@ int main(int argc, char** argv) {
   const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100;
   const std::string order_list = argc > 3 ? argv[3] : "placed,shuffled,morton,cells,resorted";
   const int rounds = argc > 4 ? std::max(1, std::atoi(argv[4])) : 1;
+  const std::uint64_t warmup_steps = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : steps / 10;
   std::vector<std::string> orders;
   for (std::size_t at = 0; at <= order_list.size();) {
     const std::size_t comma = std::min(order_list.find(',', at), order_list.size());
@@ -169,7 +176,7 @@ int main(int argc, char** argv) {
   for (int round = 0; round < rounds; ++round) {
     for (const std::size_t n : sizes) {
       for (const std::string& order : orders) {
-        const Row row = measure(n, steps, order);
+        const Row row = measure(n, steps, warmup_steps, order);
         const auto key = std::make_pair(n, order);
         const auto found = best.find(key);
         if (found == best.end()) {
@@ -190,6 +197,7 @@ int main(int argc, char** argv) {
       }
     }
   }
+  std::printf("untimed warm-up: %llu steps\n", static_cast<unsigned long long>(warmup_steps));
   std::printf("| N | storage order | timed steps | ns per particle-step (best of %d) | resident bytes per particle | "
               "contacts per particle | candidate pairs per particle | list rebuilds | scene build [s] | "
               "in-run sort and the step after [ns per particle] |\n",

@@ -59,7 +59,9 @@ concept PairForce =
 /// A pair policy with state may tell the pair pass when it can leave a pair alone without
 /// reading its state (most candidate pairs of a contact scene are not touching):
 /// `p.acts_on(k)`, whether the pair acts at this geometry (a contact: overlap > 0), and
-/// `P::remembers(s)`, whether its state holds anything (a contact: touching). The contract:
+/// `P::remembers(s)`, whether its state holds anything (a contact: touching). acts_on sees the
+/// pair's geometry only (slots, ids, separation, distance, normal, overlap, radii, effective
+/// radius): the velocities and the effective mass are filled in for the calls. The contract:
 /// a state that does not remember is the default one, and for a default state and a pair it
 /// does not act on, pair_force returns a zero PairResult, flags nothing and leaves the state
 /// default. The pass keeps remembers(s) in the pair's record, so it then skips the call and

@@ -192,7 +192,9 @@ class ForcePasses {
   }
 
   /// One candidate pair k: kinematics once, then each pair policy in range; forces and torques
-  /// into `force` / `torque` (the particles' arrays or this thread's buffers).
+  /// into `force` / `torque` (the particles' arrays or this thread's buffers). The geometry is
+  /// computed first; the velocities and masses only if some policy is called (an idle pair of
+  /// a SkipsIdlePairs policy costs its positions and radii only).
   static void visit_pair(ForceSet& forces, const Particles& particles, const Domain& domain,
                          PairStore<Policies...>& store, std::size_t k, const StepContext& ctx,
                          const std::array<double, sizeof...(Policies)>& policy_gap,
@@ -227,6 +229,7 @@ class ForcePasses {
                Severity::error);
       return;
     }
+    // The geometry first: it decides which policies are called (acts_on sees only this part).
     PairKinematics kin;
     kin.i = i;
     kin.j = j;
@@ -238,36 +241,24 @@ class ForcePasses {
     kin.radius_i_m = r[i];
     kin.radius_j_m = r[j];
     kin.overlap_m = contact - kin.distance_m;
-    kin.velocity_i_m_s = v[i];
-    kin.velocity_j_m_s = v[j];
-    kin.angular_velocity_i_rad_s = w[i];
-    kin.angular_velocity_j_rad_s = w[j];
     kin.effective_radius_m = r[i] * r[j] / contact;
-    kin.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
     kin.particles = &particles;
-    PairResult total;
-    bool evaluated = false;  // some policy was called (otherwise the result is zero)
+    std::array<bool, sizeof...(Policies)> call{};
+    bool any_call = false;
     forces.for_each([&](const auto& p, auto index) {
       using P = std::decay_t<decltype(p)>;
       constexpr std::size_t I = decltype(index)::value;
       if constexpr (PairForce<P>) {
         if (kin.overlap_m > -policy_gap[I]) {
           if constexpr (SkipsIdlePairs<P>) {
-            constexpr std::uint32_t bit = PairStore<Policies...>::template remembered_bit<I>;
             // Neither acting nor remembering: the call would return zero and keep the default
             // state (the concept's contract), so neither it nor the state's bytes are needed.
-            if ((rec.remembered & bit) == 0 && !p.acts_on(kin)) return;
-            auto& state = store.template states<I>()[k];
-            total += p.pair_force(kin, state, ctx);
-            const std::uint32_t remembered =
-                P::remembers(state) ? (rec.remembered | bit) : (rec.remembered & ~bit);
-            if (remembered != rec.remembered) rec.remembered = remembered;
-          } else if constexpr (HasPairState<P>) {
-            total += p.pair_force(kin, store.template states<I>()[k], ctx);
+            call[I] = (rec.remembered & PairStore<Policies...>::template remembered_bit<I>) != 0 ||
+                      p.acts_on(kin);
           } else {
-            total += p.pair_force(kin, ctx);
+            call[I] = true;
           }
-          evaluated = true;
+          any_call = any_call || call[I];
         } else if constexpr (SkipsIdlePairs<P>) {
           constexpr std::uint32_t bit = PairStore<Policies...>::template remembered_bit<I>;
           if ((rec.remembered & bit) != 0) {  // a clear bit: the state is already the default
@@ -279,10 +270,35 @@ class ForcePasses {
         }
       }
     });
-    if (!evaluated) {  // every policy left the pair alone: nothing acts on it
+    if (!any_call) {  // nothing acts on the pair: its velocities and masses are not even read
       if (rec.force_i_N != Vec3::Zero()) rec.force_i_N.setZero();
       return;
     }
+    kin.velocity_i_m_s = v[i];
+    kin.velocity_j_m_s = v[j];
+    kin.angular_velocity_i_rad_s = w[i];
+    kin.angular_velocity_j_rad_s = w[j];
+    kin.effective_mass_kg = m[i] * m[j] / (m[i] + m[j]);
+    PairResult total;
+    forces.for_each([&](const auto& p, auto index) {
+      using P = std::decay_t<decltype(p)>;
+      constexpr std::size_t I = decltype(index)::value;
+      if constexpr (PairForce<P>) {
+        if (!call[I]) return;
+        if constexpr (SkipsIdlePairs<P>) {
+          constexpr std::uint32_t bit = PairStore<Policies...>::template remembered_bit<I>;
+          auto& state = store.template states<I>()[k];
+          total += p.pair_force(kin, state, ctx);
+          const std::uint32_t remembered =
+              P::remembers(state) ? (rec.remembered | bit) : (rec.remembered & ~bit);
+          if (remembered != rec.remembered) rec.remembered = remembered;
+        } else if constexpr (HasPairState<P>) {
+          total += p.pair_force(kin, store.template states<I>()[k], ctx);
+        } else {
+          total += p.pair_force(kin, ctx);
+        }
+      }
+    });
     force[i] += total.force_i_N;
     force[j] -= total.force_i_N;
     torque[i] += total.torque_i_Nm;
