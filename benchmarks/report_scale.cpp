@@ -31,6 +31,11 @@
 // of a run cost more (at 1e3 particles, 100 timed steps after a warm-up of 0-30 steps: 52-55
 // ns per particle-step in `cells` order; after 60-400: 35-39; docs/performance.md, "Scale").
 // A warm-up of 100 steps or more times the steady state.
+//
+// Where the step goes: the timed steps run a velocity Verlet that also clocks its four calls
+// (the two half kicks, the drift, the force evaluation: search update, pair loop, checks), and
+// a second table gives their ns per particle-step (wall clock of the pinned process, whose
+// ~20 ns per call is below 0.1 ns per particle-step at 1e3).
 #include "cpu_time.hpp"
 #include "pay_only/contact_scene.hpp"
 
@@ -42,6 +47,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +69,42 @@ double resident_bytes() {
   statm >> pages >> resident;
   return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
+
+/// The seconds that the timed steps spent in each call of the step (PhaseTimedVerlet). A
+/// Simulation default-constructs its stepper at every step, so the clocks live here; one
+/// Simulation runs at a time.
+struct StepPhases {
+  bool on = false;
+  double kicks_s = 0.0;
+  double drift_s = 0.0;
+  double forces_s = 0.0;
+};
+StepPhases phases;
+
+/// VelocityVerlet (integrate/velocity_verlet.hpp), the same calls in the same order, clocked.
+struct PhaseTimedVerlet {
+  template <class System>
+  void step(System& system, double dt_s) const {
+    using Clock = std::chrono::steady_clock;
+    const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+      return std::chrono::duration<double>(b - a).count();
+    };
+    const auto start = Clock::now();
+    system.kick(0.5 * dt_s);
+    const auto kicked = Clock::now();
+    system.drift(dt_s);
+    const auto drifted = Clock::now();
+    system.compute_forces();
+    const auto evaluated = Clock::now();
+    system.kick(0.5 * dt_s);
+    const auto end = Clock::now();
+    if (phases.on) {
+      phases.kicks_s += seconds(start, kicked) + seconds(evaluated, end);
+      phases.drift_s += seconds(kicked, drifted);
+      phases.forces_s += seconds(drifted, evaluated);
+    }
+  }
+};
 
 pay_only::Scene lattice_scene(std::size_t n) {
   Random rng(11);
@@ -97,6 +139,9 @@ struct Row {
   unsigned long long rebuilds = 0;
   double build_s = 0.0;
   double sort_ns_per_particle = -1.0;  ///< resorted only
+  double kicks_ns = 0.0;   ///< the two half kicks, per particle-step
+  double drift_ns = 0.0;   ///< the drift
+  double forces_ns = 0.0;  ///< the force evaluation
 };
 
 Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, const std::string& order) {
@@ -116,7 +161,7 @@ Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, cons
   const double build_s = (perf::cpu_seconds() - built);
   using Law = contact::LinearSpringDashpot;
   using Search = neighbour::VerletList<>;
-  Simulation<VelocityVerlet, Search, Forces<Law>> sim{std::move(scene.particles), scene.domain,
+  Simulation<PhaseTimedVerlet, Search, Forces<Law>> sim{std::move(scene.particles), scene.domain,
                                                       Forces<Law>{Law{pay_only::table1_law()}},
                                                       SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
                                                       Search{pay_only::kSkin_m}};
@@ -128,9 +173,11 @@ Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, cons
     sim.run(1);
     sort_s = perf::cpu_seconds() - sort_start;
   }
+  phases = StepPhases{.on = true};
   const double start = perf::cpu_seconds();
   sim.run(steps);
   const double wall = (perf::cpu_seconds() - start);
+  phases.on = false;
   const double bytes = resident_bytes() - before;
   const Particles& p = sim.particles();
   const auto snapshot = sim.snapshot();
@@ -139,13 +186,17 @@ Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, cons
     if (scene.domain.minimum_image(p.position()[r.j] - p.position()[r.i]).norm() < p.radius()[r.i] + p.radius()[r.j]) ++contacts;
   }
   const double nd = static_cast<double>(n);
-  return Row{1e9 * wall / (static_cast<double>(steps) * nd),
+  const double per_particle_step = 1e9 / (static_cast<double>(steps) * nd);
+  return Row{wall * per_particle_step,
              bytes / nd,
              2 * contacts / nd,
              static_cast<double>(snapshot.pairs.size()) / nd,
              static_cast<unsigned long long>(sim.search().rebuild_count()),
              build_s,
-             sort_s >= 0.0 ? 1e9 * sort_s / nd : -1.0};
+             sort_s >= 0.0 ? 1e9 * sort_s / nd : -1.0,
+             phases.kicks_s * per_particle_step,
+             phases.drift_s * per_particle_step,
+             phases.forces_s * per_particle_step};
 }
 
 }  // namespace
@@ -211,6 +262,15 @@ int main(int argc, char** argv) {
       std::printf("| %zu | %s | %llu | %.1f | %.0f | %.2f | %.2f | %llu | %.1f | %s |\n", n, order.c_str(),
                   static_cast<unsigned long long>(steps), r.ns_per_particle_step, r.bytes_per_particle,
                   r.contacts_per_particle, r.pairs_per_particle, r.rebuilds, r.build_s, sort_cost);
+    }
+  }
+  std::printf("\nWhere the step goes (the same rows; wall clock of the calls) [ns per particle-step]:\n\n");
+  std::printf("| N | storage order | half kicks (both) | drift | force evaluation |\n");
+  std::printf("|---|---|---|---|---|\n");
+  for (const std::size_t n : sizes) {
+    for (const std::string& order : orders) {
+      const Row& r = best.at(std::make_pair(n, order));
+      std::printf("| %zu | %s | %.1f | %.1f | %.1f |\n", n, order.c_str(), r.kicks_ns, r.drift_ns, r.forces_ns);
     }
   }
   if (sizes.size() > 1) {
