@@ -2,11 +2,13 @@
 // sort for dense ids and by std::sort otherwise, each checked against an independent ordering
 // (std::map keyed by the id pair); the states of the pairs that persist are carried, those of
 // new pairs are default, through rebuilds whose candidates come in any order and size, and
-// after the particles are reordered. The reference is the pair set itself, not the code under
-// test.
+// after the particles are reordered, in either PairOrder (ids, storage slots), through a change
+// of order and a checkpoint loaded into a store of the other order. The reference is the pair
+// set itself, not the code under test.
 #include <doctest/doctest.h>
 #include <mrfluid/core/particles.hpp>
 #include <mrfluid/core/random.hpp>
+#include <mrfluid/core/serialization.hpp>
 #include <mrfluid/integrate/pair_store.hpp>
 
 #include <algorithm>
@@ -124,60 +126,96 @@ TEST_CASE("sorted_pair_records orders by id pair: counting sort (dense ids) and 
   check_records(records, star, dense);
 }
 
+/// The key a record must be sorted by in `order`, computed here on its own.
+std::pair<std::int64_t, std::int64_t> expected_key(const PairRecord& r, PairOrder order) {
+  if (order == PairOrder::ids) return {r.id_i, r.id_j};
+  return {static_cast<std::int64_t>(std::min(r.i, r.j)),
+          static_cast<std::int64_t>(std::max(r.i, r.j))};
+}
+
 TEST_CASE("PairStore::rebuild carries the states of persisting pairs, by id, across rebuilds and reorders") {
-  std::mt19937_64 rng(8);
-  const std::uint32_t count = 200;
-  Particles particles = particles_in_a_row(count);
-  PairStore<TaggedPairs> store;
-  // The states as they should be: a tag per id pair, set after each rebuild.
-  std::map<IdPair, std::int64_t> tags;
-  std::int64_t next_tag = 0;
-  for (int round = 0; round < 12; ++round) {
-    CAPTURE(round);
-    if (round % 4 == 3) {  // reorder the particles (ids move with them), as Simulation::reorder does
-      std::vector<Index> order(count);
-      std::iota(order.begin(), order.end(), Index{0});
-      std::shuffle(order.begin(), order.end(), rng);
-      particles.reorder(order);
-      store.reindex(particles);
-    }
-    // Keep about half of the present pairs (in their present slots) and add new ones.
-    const auto id = particles.id();
-    std::vector<ParticleId> slot_of_id(count);
-    for (Index k = 0; k < count; ++k) slot_of_id[static_cast<std::size_t>(id[k])] = k;
-    std::map<std::pair<std::uint32_t, std::uint32_t>, bool> chosen;
-    std::vector<neighbour::Pair> candidates;
-    for (const auto& [ids, tag] : tags) {
-      if (rng() % 2 == 0) continue;
-      const auto a = static_cast<std::uint32_t>(slot_of_id[static_cast<std::size_t>(ids.first)]);
-      const auto b = static_cast<std::uint32_t>(slot_of_id[static_cast<std::size_t>(ids.second)]);
-      chosen[{std::min(a, b), std::max(a, b)}] = true;
-      candidates.push_back({a, b});
-    }
-    for (const auto& c : random_candidates(count, 300, rng)) {
-      if (chosen.count({std::min(c.i, c.j), std::max(c.i, c.j)}) != 0) continue;
-      chosen[{std::min(c.i, c.j), std::max(c.i, c.j)}] = true;
-      candidates.push_back(c);
-    }
-    std::shuffle(candidates.begin(), candidates.end(), rng);
+  for (const PairOrder start_order : {PairOrder::ids, PairOrder::storage}) {
+    CAPTURE(static_cast<int>(start_order));
+    std::mt19937_64 rng(8);
+    const std::uint32_t count = 200;
+    Particles particles = particles_in_a_row(count);
+    PairStore<TaggedPairs> store;
+    store.set_order(start_order);
+    // The states as they should be: a tag per id pair, set after each rebuild.
+    std::map<IdPair, std::int64_t> tags;
+    std::int64_t next_tag = 0;
+    for (int round = 0; round < 16; ++round) {
+      CAPTURE(round);
+      if (round % 4 ==
+          3) {  // reorder the particles (ids move with them), as Simulation::reorder does
+        std::vector<Index> order(count);
+        std::iota(order.begin(), order.end(), Index{0});
+        std::shuffle(order.begin(), order.end(), rng);
+        particles.reorder(order);
+        store.reindex(particles);
+      }
+      const PairOrder other = store.order() == PairOrder::ids ? PairOrder::storage : PairOrder::ids;
+      if (round == 6) store.set_order(other);  // the records and their states re-sorted in place
+      if (round == 10) {  // a checkpoint read back into a store of the other order
+        OutArchive saved;
+        store.save(saved);
+        PairStore<TaggedPairs> loaded;
+        loaded.set_order(other);
+        InArchive in(saved.bytes());
+        loaded.load(in);
+        CHECK(in.at_end());
+        store = std::move(loaded);
+      }
+      const auto keys_sorted = [&] {
+        const auto r = store.records();
+        for (std::size_t k = 1; k < r.size(); ++k) {
+          if (!(expected_key(r[k - 1], store.order()) < expected_key(r[k], store.order())))
+            return false;
+        }
+        return true;
+      };
+      CHECK(keys_sorted());
+      // Keep about half of the present pairs (in their present slots) and add new ones.
+      const auto id = particles.id();
+      std::vector<ParticleId> slot_of_id(count);
+      for (Index k = 0; k < count; ++k) slot_of_id[static_cast<std::size_t>(id[k])] = k;
+      std::map<std::pair<std::uint32_t, std::uint32_t>, bool> chosen;
+      std::vector<neighbour::Pair> candidates;
+      for (const auto& [ids, tag] : tags) {
+        if (rng() % 2 == 0) continue;
+        const auto a = static_cast<std::uint32_t>(slot_of_id[static_cast<std::size_t>(ids.first)]);
+        const auto b = static_cast<std::uint32_t>(slot_of_id[static_cast<std::size_t>(ids.second)]);
+        chosen[{std::min(a, b), std::max(a, b)}] = true;
+        candidates.push_back({a, b});
+      }
+      for (const auto& c : random_candidates(count, 300, rng)) {
+        if (chosen.count({std::min(c.i, c.j), std::max(c.i, c.j)}) != 0) continue;
+        chosen[{std::min(c.i, c.j), std::max(c.i, c.j)}] = true;
+        candidates.push_back(c);
+      }
+      std::shuffle(candidates.begin(), candidates.end(), rng);
 
-    store.rebuild(candidates, particles);
+      store.rebuild(candidates, particles);
 
-    std::map<IdPair, std::int64_t> next;
-    const auto records = store.records();
-    auto& states = store.states<0>();
-    REQUIRE(states.size() == records.size());
-    REQUIRE(records.size() == candidates.size());
-    for (std::size_t k = 0; k < records.size(); ++k) {
-      const IdPair ids{records[k].id_i, records[k].id_j};
-      if (k > 0) CHECK(detail::pair_ids_less(records[k - 1], records[k]));
-      CHECK(id[records[k].i] == ids.first);
-      CHECK(id[records[k].j] == ids.second);
-      const auto old = tags.find(ids);
-      CHECK(states[k].value == (old == tags.end() ? -1 : old->second));
-      states[k].value = next_tag;  // the pass would update the state here
-      next[ids] = next_tag++;
+      std::map<IdPair, std::int64_t> next;
+      const auto records = store.records();
+      auto& states = store.states<0>();
+      REQUIRE(states.size() == records.size());
+      REQUIRE(records.size() == candidates.size());
+      for (std::size_t k = 0; k < records.size(); ++k) {
+        const IdPair ids{records[k].id_i, records[k].id_j};
+        if (k > 0)
+          CHECK(expected_key(records[k - 1], store.order()) <
+                expected_key(records[k], store.order()));
+        CHECK(id[records[k].i] == ids.first);
+        CHECK(id[records[k].j] == ids.second);
+        const auto old = tags.find(ids);
+        CHECK(states[k].value == (old == tags.end() ? -1 : old->second));
+        states[k].value = next_tag;  // the pass would update the state here
+        next[ids] = next_tag++;
+      }
+      tags = std::move(next);
     }
-    tags = std::move(next);
+    CHECK(store.order() == start_order);  // changed at round 6 and back at round 10
   }
 }

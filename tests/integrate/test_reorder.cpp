@@ -1,7 +1,9 @@
 // Simulation::reorder and SimulationOptions::sort_interval_steps: a running Simulation whose
 // particles change storage order keeps its trajectory by id, bit for bit (the pair loop runs in
 // id order and everything else is per particle), with pair histories, wall histories, drag,
-// added mass and the held slow forces moving with their particles; the mutual-dipole solve
+// added mass and the held slow forces moving with their particles; with the pair loop by
+// storage slots (PairOrder::storage) the pairs follow the new slots at every reorder and the
+// trajectory by id agrees to rounding, with the same contacts; the mutual-dipole solve
 // still starts warm after a reorder; the automatic sort leaves the particles in cell_order; and
 // bad input is refused with the parameter named.
 #include <doctest/doctest.h>
@@ -75,16 +77,20 @@ using ShearPhysics = Forces<contact::LinearSpringDashpot, contact::PlaneWalls, f
                             fluid::AddedMass<fluid::CouetteFlow>, Settling>;
 using ShearSim = Simulation<VelocityVerlet, neighbour::VerletList<>, ShearPhysics>;
 
-ShearSim shear_scene(std::uint64_t sort_interval_steps = 0) {
+ShearSim shear_scene(std::uint64_t sort_interval_steps = 0, PairOrder pair_order = PairOrder::ids) {
   const fluid::FluidProperties oil{.density_kg_m3 = 1000.0, .viscosity_Pa_s = 0.01};
   const fluid::CouetteFlow flow{{.wall_speed_m_s = 0.1, .z_lower_m = 0.0, .z_upper_m = kCell_m}};
-  return ShearSim{packed_particles(), kBox,
-                  ShearPhysics{contact::LinearSpringDashpot{table1()},
-                               contact::PlaneWalls{table1(), {kWallInset_m, Vec3::Zero()},
-                                                   {kCell_m - kWallInset_m, Vec3(0.1, 0, 0)}},
-                               fluid::StokesDrag<fluid::CouetteFlow>{oil, flow}, fluid::AddedMass<fluid::CouetteFlow>{oil, flow}, Settling{}},
-                  {.time_step_s = 1e-7, .sort_interval_steps = sort_interval_steps},
-                  neighbour::VerletList<>{0.5e-6}};
+  return ShearSim{
+      packed_particles(),
+      kBox,
+      ShearPhysics{
+          contact::LinearSpringDashpot{table1()},
+          contact::PlaneWalls{
+              table1(), {kWallInset_m, Vec3::Zero()}, {kCell_m - kWallInset_m, Vec3(0.1, 0, 0)}},
+          fluid::StokesDrag<fluid::CouetteFlow>{oil, flow},
+          fluid::AddedMass<fluid::CouetteFlow>{oil, flow}, Settling{}},
+      {.time_step_s = 1e-7, .sort_interval_steps = sort_interval_steps, .pair_order = pair_order},
+      neighbour::VerletList<>{0.5e-6}};
 }
 
 /// Slot of each id.
@@ -160,6 +166,67 @@ TEST_CASE("a sheared contact scene reordered between steps repeats its trajector
   CHECK(eb.kinetic_J() == doctest::Approx(ea.kinetic_J()).epsilon(1e-12));
   CHECK(eb.drag_work_J == doctest::Approx(ea.drag_work_J).epsilon(1e-12));
   CHECK(eb.dissipated_J == doctest::Approx(ea.dissipated_J).epsilon(1e-12));
+}
+
+/// The touching pairs by id pair, with their tangential displacements [m].
+std::map<std::pair<ParticleId, ParticleId>, Vec3> touching_pairs(const ShearSim& sim) {
+  std::map<std::pair<ParticleId, ParticleId>, Vec3> touching;
+  const auto records = sim.pairs();
+  const auto& states = sim.pair_states<0>();
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    if (states[k].touching)
+      touching[{records[k].id_i, records[k].id_j}] = states[k].tangential_displacement_m;
+  }
+  return touching;
+}
+
+TEST_CASE(
+    "pair_order storage: the pair loop follows the slots through reorders, the trajectory by id to "
+    "rounding") {
+  ShearSim by_ids = shear_scene();
+  ShearSim by_slots = shear_scene(0, PairOrder::storage);
+  double largest_offset_m = 0.0;
+  std::size_t touching_seen = 0;
+  for (int block = 0; block < 12; ++block) {
+    CAPTURE(block);
+    by_ids.run(50);
+    by_slots.run(50);
+    by_slots.reorder(
+        random_permutation(by_slots.particles().size(), 300U + static_cast<std::uint32_t>(block)));
+    // The records follow the new slots at once (the states with them, checked below by id).
+    const auto records = by_slots.pairs();
+    bool sorted = true;
+    for (std::size_t k = 1; k < records.size(); ++k) {
+      sorted = sorted && std::make_pair(std::min(records[k - 1].i, records[k - 1].j),
+                                        std::max(records[k - 1].i, records[k - 1].j)) <
+                             std::make_pair(std::min(records[k].i, records[k].j),
+                                            std::max(records[k].i, records[k].j));
+    }
+    CHECK(sorted);
+    // The same contacts, histories and positions by id: only the order of each particle's sum
+    // of pair forces differs, so the trajectories part at the rounding of those sums.
+    const auto a = touching_pairs(by_ids);
+    const auto b = touching_pairs(by_slots);
+    REQUIRE(a.size() == b.size());
+    for (const auto& [ids, displacement] : a) {
+      REQUIRE(b.count(ids) == 1);
+      CHECK((b.at(ids) - displacement).norm() <= 1e-9 * kRadius_m);
+    }
+    touching_seen += a.size();
+    const auto slot = slots_by_id(by_slots.particles());
+    for (Index i = 0; i < by_ids.particles().size(); ++i) {
+      const Index j = slot.at(by_ids.particles().id()[i]);
+      largest_offset_m =
+          std::max(largest_offset_m,
+                   (by_ids.particles().position()[i] - by_slots.particles().position()[j]).norm());
+    }
+  }
+  MESSAGE("touching pairs seen at the blocks' ends: " << touching_seen << "; largest offset [m]: "
+                                                      << largest_offset_m);
+  CHECK(touching_seen > 20);
+  CHECK(largest_offset_m <= 1e-9 * kRadius_m);
+  CHECK(by_slots.energy().dissipated_J ==
+        doctest::Approx(by_ids.energy().dissipated_J).epsilon(1e-9));
 }
 
 TEST_CASE("sort_interval_steps sorts the particles into cell_order before the step's evaluation") {

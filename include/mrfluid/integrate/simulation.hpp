@@ -94,6 +94,11 @@ struct SimulationOptions {
   /// target 3; LAMMPS's `atom_modify sort` does the same). With slow field policies, a multiple
   /// of slow_interval_steps, so that the slow policies refresh right after each sort.
   std::uint64_t sort_interval_steps = 0;
+  /// The order of the pair loop, which is the order in which each particle's pair forces add
+  /// up (integrate/pair_store.hpp): by ids (a reorder leaves the trajectory bit for bit), or by
+  /// storage slots (the loop follows memory whatever the ids: with random ids and a sort, 1.7x
+  /// faster at 1e6 particles; a reorder changes the sums in their rounding).
+  PairOrder pair_order = PairOrder::ids;
   WarningSink warnings{};  ///< receives warnings (dt, flags raised as warnings); empty: dropped
 };
 
@@ -131,6 +136,7 @@ class Simulation<Stepper, Search, Forces<Policies...>> {
     }
     for (Index i = 0; i < particles_.size(); ++i) domain_.wrap(particles_.position()[i], particles_.image()[i]);
     particle_states_.resize(particles_.size());
+    pair_store_.set_order(options_.pair_order);
     set_time_step(options_.time_step_s);
     evaluate(/*initial=*/true);
   }
