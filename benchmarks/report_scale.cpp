@@ -15,7 +15,11 @@
 // SimulationOptions::sort_interval_steps does) after its warm-up. For `resorted` the last column
 // is the CPU time of that one sort (the order, the permutation of every per-slot state) and of
 // the step after it, whose neighbour list is rebuilt, per particle: what a sort costs, to set
-// against its gain.
+// against its gain. `random_ids` and `random_ids_by_slot`: the lattice's sites added in a random
+// order, so that the ids are not in spatial order (what random placement gives), then put in
+// cell_order before the Simulation is built; the pair loop runs by ids
+// (SimulationOptions::pair_order = PairOrder::ids, the default) or by storage slots
+// (PairOrder::storage). The default order list leaves them out.
 //
 // Rounds: the whole sweep (every size, every order) runs that many times in turn and each row
 // keeps its fastest round (the memory column: the first round's), so that the speed drift of a
@@ -106,8 +110,13 @@ struct PhaseTimedVerlet {
   }
 };
 
-pay_only::Scene lattice_scene(std::size_t n) {
+/// The scene; with `random_ids`, the lattice sites are added in a random order, so that ids are
+/// not in spatial order (as random placement gives them).
+pay_only::Scene lattice_scene(std::size_t n, bool random_ids) {
   Random rng(11);
+  std::vector<std::size_t> site_of(n);
+  std::iota(site_of.begin(), site_of.end(), std::size_t{0});
+  if (random_ids) std::shuffle(site_of.begin(), site_of.end(), std::mt19937_64(29));
   const auto side = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(n))));
   std::vector<double> radii(n);
   double volume = 0.0;
@@ -118,7 +127,8 @@ pay_only::Scene lattice_scene(std::size_t n) {
   const double spacing = std::cbrt(volume / 0.36 / static_cast<double>(n));
   const double length = spacing * static_cast<double>(side);
   pay_only::Scene scene{Domain{Vec3::Zero(), Vec3::Constant(length), {true, true, true}}, Particles{}};
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t k = site_of[q];
     const Vec3 site(static_cast<double>(k % side), static_cast<double>((k / side) % side), static_cast<double>(k / (side * side)));
     const Vec3 jitter(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
     scene.particles.add({.position_m = (site + Vec3::Constant(0.5) + jitter) * spacing,
@@ -147,7 +157,8 @@ struct Row {
 Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, const std::string& order) {
   const double before = resident_bytes();
   const double built = perf::cpu_seconds();
-  pay_only::Scene scene = lattice_scene(n);
+  const bool random_ids = order == "random_ids" || order == "random_ids_by_slot";
+  pay_only::Scene scene = lattice_scene(n, random_ids);
   if (order != "placed") {
     std::vector<Index> shuffle(n);
     std::iota(shuffle.begin(), shuffle.end(), Index{0});
@@ -157,14 +168,17 @@ Row measure(std::size_t n, std::uint64_t steps, std::uint64_t warmup_steps, cons
   // Cells of the list's reach: 2 R_max + skin.
   const double reach_m = 2 * scene.particles.max_radius() + pay_only::kSkin_m;
   if (order == "morton") scene.particles.reorder(neighbour::morton_order(scene.particles, scene.domain, reach_m));
-  if (order == "cells") scene.particles.reorder(neighbour::cell_order(scene.particles, scene.domain, reach_m));
+  if (order == "cells" || random_ids)
+    scene.particles.reorder(neighbour::cell_order(scene.particles, scene.domain, reach_m));
   const double build_s = (perf::cpu_seconds() - built);
   using Law = contact::LinearSpringDashpot;
   using Search = neighbour::VerletList<>;
-  Simulation<PhaseTimedVerlet, Search, Forces<Law>> sim{std::move(scene.particles), scene.domain,
-                                                      Forces<Law>{Law{pay_only::table1_law()}},
-                                                      SimulationOptions{.time_step_s = pay_only::kTimeStep_s},
-                                                      Search{pay_only::kSkin_m}};
+  Simulation<PhaseTimedVerlet, Search, Forces<Law>> sim{
+      std::move(scene.particles), scene.domain, Forces<Law>{Law{pay_only::table1_law()}},
+      SimulationOptions{
+          .time_step_s = pay_only::kTimeStep_s,
+          .pair_order = order == "random_ids_by_slot" ? PairOrder::storage : PairOrder::ids},
+      Search{pay_only::kSkin_m}};
   sim.run(warmup_steps);
   double sort_s = -1.0;
   if (order == "resorted") {
@@ -214,9 +228,12 @@ int main(int argc, char** argv) {
     at = comma + 1;
   }
   for (const std::string& order : orders) {
-    if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells" && order != "resorted") {
+    if (order != "placed" && order != "shuffled" && order != "morton" && order != "cells" &&
+        order != "resorted" && order != "random_ids" && order != "random_ids_by_slot") {
       std::fprintf(stderr,
-                   "report_scale: storage order '%s' is not one of placed, shuffled, morton, cells, resorted\n",
+                   "report_scale: storage order '%s' is not one of placed, shuffled, morton, "
+                   "cells, resorted, "
+                   "random_ids, random_ids_by_slot\n",
                    order.c_str());
       return 2;
     }
