@@ -45,12 +45,14 @@ class Domain {
 
   /// The shortest periodic image of a separation vector [m]: each periodic component is brought
   /// into [-L/2, L/2].
-  [[nodiscard]] Vec3 minimum_image(Vec3 separation) const noexcept {
+  [[nodiscard, gnu::always_inline]] Vec3 minimum_image(Vec3 separation) const noexcept {
     for (int k = 0; k < 3; ++k) {
       // Most separations (neighbour candidates, per-step displacements) lie within half a box,
       // where nearbyint would give 0: that test is a compare, while nearbyint is a library call
       // without SSE4.1. The result is the same bit for bit either way.
-      // The rare far case is out of line, so that this function inlines into the pair loops.
+      // The rare far case is out of line, so that this function inlines into the pair loops
+      // (always: the compiler's own budget dropped it from the pair loop once the pair store
+      // grew, and a sheared contact step ran 7% slower).
       const double boxes = separation[k] * inverse_length_[k];
       if (periodic_[static_cast<std::size_t>(k)] && !(std::abs(boxes) < 0.5)) {
         separation[k] = nearest_image_component(separation[k], boxes, k);

@@ -230,19 +230,22 @@ class ForcePasses {
       return;
     }
     // The geometry first: it decides which policies are called (acts_on sees only this part).
-    PairKinematics kin;
-    kin.i = i;
-    kin.j = j;
-    kin.id_i = rec.id_i;
-    kin.id_j = rec.id_j;
-    kin.separation_m = separation;
-    kin.distance_m = std::sqrt(distance_sq);
-    kin.normal = separation / kin.distance_m;
-    kin.radius_i_m = r[i];
-    kin.radius_j_m = r[j];
-    kin.overlap_m = contact - kin.distance_m;
-    kin.effective_radius_m = r[i] * r[j] / contact;
-    kin.particles = &particles;
+    // Aggregate initialization, not the default constructor and assignments: the compiler
+    // stopped inlining that constructor here once the pair store grew (a sheared contact
+    // step 3% slower).
+    const double distance_m = std::sqrt(distance_sq);
+    PairKinematics kin{.i = i,
+                       .j = j,
+                       .id_i = rec.id_i,
+                       .id_j = rec.id_j,
+                       .separation_m = separation,
+                       .distance_m = distance_m,
+                       .normal = separation / distance_m,
+                       .radius_i_m = r[i],
+                       .radius_j_m = r[j],
+                       .overlap_m = contact - distance_m,
+                       .effective_radius_m = r[i] * r[j] / contact,
+                       .particles = &particles};
     std::array<bool, sizeof...(Policies)> call{};
     bool any_call = false;
     forces.for_each([&](const auto& p, auto index) {

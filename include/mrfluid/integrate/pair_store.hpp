@@ -208,8 +208,9 @@ class PairStore {
   [[nodiscard]] PairOrder order() const noexcept { return order_; }
 
   /// Replaces the pairs with `candidates` (each pair once), carrying every state whose pair of
-  /// ids persists.
-  void rebuild(std::span<const neighbour::Pair> candidates, const Particles& particles) {
+  /// ids persists. Out of line: inlined into the force evaluation, its sorts and merges made
+  /// the compiler stop inlining the pair loop's minimum image (a sheared contact step 7% slower).
+  [[gnu::noinline]] void rebuild(std::span<const neighbour::Pair> candidates, const Particles& particles) {
     detail::sorted_pair_records(candidates, particles.id(), spare_records_, run_start_, order_);
     merge_states(spare_records_, std::index_sequence_for<Policies...>{});
     records_.swap(spare_records_);
@@ -254,7 +255,7 @@ class PairStore {
 
   /// Puts the records, and every policy's states with them, in the order of their keys (after
   /// a reorder in storage order, a change of order, or a load); nothing to do when they are.
-  void resort() {
+  [[gnu::noinline]] void resort() {
     const auto less = [&](const PairRecord& a, const PairRecord& b) { return key_less(a, b); };
     if (std::is_sorted(records_.begin(), records_.end(), less)) return;
     // A counting sort where the first keys are dense (slots and Particles' ids always are).
