@@ -71,7 +71,9 @@ inline constexpr double relaxation_series_limit = 0.25;
 /// order in a).
 ///
 /// The arrays are one per coefficient (structure of arrays) and the loops run over raw
-/// pointers, so that the compiler keeps everything in registers and vectorizes the refresh.
+/// pointers, so that the compiler keeps everything in registers and vectorizes the updates and
+/// the gains. The re-read of the drag, from its 64-byte records, stays scalar
+/// (benchmarks/vectorization_report.py; docs/performance.md, "Vectorization").
 class DragKick {
  public:
   void invalidate() noexcept { valid_ = false; }

@@ -227,8 +227,11 @@ class VerletList {
   /// The largest squared displacement [m^2] since the build. Both positions lie in the box, so
   /// on a periodic axis a component's shortest image has magnitude min(|dx|, L - |dx|), the
   /// minimum image without its division or branch (for positions outside the box it can only
-  /// overestimate, i.e. rebuild early); four partial maxima (selects), so that the loop
-  /// vectorizes.
+  /// overestimate, i.e. rebuild early); four partial maxima (selects), so that no maximum waits
+  /// on the one before. g++ 12 keeps the loop scalar (a floating-point maximum vectorizes only
+  /// under -ffinite-math-only -fno-signed-zeros; benchmarks/vectorization_report.py); an `omp
+  /// simd` max reduction that it does vectorize measured no faster (docs/performance.md,
+  /// "Vectorization").
   double largest_displacement_sq(std::span<const Vec3> x, const Domain& d) const noexcept {
     const double* now = flat_data(x);
     const double* then = flat_data(reference_);
